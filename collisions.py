@@ -20,6 +20,7 @@ which avoids the cancellation of -B + sqrt(B*B - 4AC) for the nearer root.
 Key: a, b, c as above; t is the distance along the ray in units of |dir|.
 """
 
+import bisect
 import math
 
 from vector_math import (difference_point, difference_vector, dot_vector,
@@ -45,7 +46,9 @@ def sphere_intersection_t(ray, sphere):
     q = -(b + root) if b >= 0.0 else root - b
     if q == 0.0:  # b and the discriminant are both 0: a double root at 0
         return 0.0
-    near, far = sorted((c / q, q / a))
+    near, far = c / q, q / a
+    if far < near:
+        near, far = far, near
     if near >= 0.0:
         return near
     if far >= 0.0:
@@ -76,3 +79,201 @@ def find_intersection_points(sphere_list, ray):
 def sphere_normal_at_point(sphere, point):
     """Return the unit Vector from the centre of sphere out through point."""
     return normalize_vector(vector_from_to(sphere.center, point))
+
+
+# ------------------------------------------------- which spheres can a ray meet
+#
+# Both structures below answer that question conservatively: they may name a
+# sphere the ray misses, never leave out one it meets (as computed by
+# sphere_intersection_t, rounding and all), so the renderer that uses them
+# gives the same bytes as the one that tries every sphere.
+
+# Widening of every angular bound, far beyond the rounding error of the
+# intersection test, so that culling never drops a sphere the test would hit.
+_MARGIN = 1e-9
+
+
+def slope_range(u, v, radius):
+    """Return (low, high), the range of slopes U/V over the directions (U, V)
+    with V > 0 from the origin of a plane whose rays meet the circle of
+    centre (u, v) and this radius, widened by a small margin; either end may
+    be infinite; None when no such ray meets it. An origin inside or on the
+    circle gives (-inf, inf)."""
+    distance = math.hypot(u, v)
+    if not distance > abs(radius) * (1.0 + _MARGIN):
+        return -math.inf, math.inf
+    centre = math.atan2(u, v)
+    spread = math.asin(abs(radius) / distance) + _MARGIN
+    low, high = centre - spread, centre + spread
+    if low >= math.pi / 2 or high <= -math.pi / 2:
+        return None
+    low = -math.inf if low <= -math.pi / 2 else math.tan(low)
+    high = math.inf if high >= math.pi / 2 else math.tan(high)
+    return (low - _MARGIN * (1.0 + abs(low)), high + _MARGIN * (1.0 + abs(high)))
+
+
+class ScreenBins:
+    """The spheres each primary ray may meet: the rays from eye through the
+    points (xs[i], ys[j], 0) of the view. Each sphere gets the box of pixel
+    columns i0..i1 and rows j0..j1 that its silhouette may cover, from its
+    extent in the xz and yz planes; a sphere no primary ray can reach gets
+    none."""
+
+    def __init__(self, eye, xs, ys, spheres):
+        """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
+        and spheres, a list of (x, y, z, radius) tuples."""
+        self.width = len(xs)
+        ex, ey, ez = eye
+        depth = 0.0 - ez  # the z component of every primary ray
+        self.boxes = []
+        if depth == 0.0:  # rays parallel to the view plane: no projection
+            self.boxes = [(index, 0, len(xs) - 1, 0, len(ys) - 1)
+                          for index in range(len(spheres))]
+            return
+        side = 1.0 if depth > 0.0 else -1.0
+        columns = _Monotone([(x - ex) / abs(depth) for x in xs])
+        rows = _Monotone([(y - ey) / abs(depth) for y in ys])
+        for index, (x, y, z, radius) in enumerate(spheres):
+            x_range = slope_range(x - ex, (z - ez) * side, radius)
+            y_range = slope_range(y - ey, (z - ez) * side, radius)
+            if x_range is None or y_range is None:
+                continue
+            i0, i1 = columns.span(*x_range)
+            j0, j1 = rows.span(*y_range)
+            if i0 <= i1 and j0 <= j1:
+                self.boxes.append((index, i0, i1, j0, j1))
+
+    def rows(self, start, stop):
+        """Yield, for each row from start to stop, a list holding for each
+        pixel None or the indices (in scene order) of the spheres its ray
+        may meet."""
+        active = [box for box in self.boxes if box[3] < stop and box[4] >= start]
+        for j in range(start, stop):
+            pixels = [None] * self.width
+            for index, i0, i1, j0, j1 in active:
+                if j0 <= j <= j1:
+                    for i in range(i0, i1 + 1):
+                        if pixels[i] is None:
+                            pixels[i] = [index]
+                        else:
+                            pixels[i].append(index)
+            yield pixels
+
+
+class _Monotone:
+    """A list of values sorted up or down, searched for the indices whose
+    values lie in a range."""
+
+    def __init__(self, values):
+        self.values = values
+        self.descending = len(values) > 1 and values[0] > values[-1]
+        self.keys = [-v for v in values] if self.descending else values
+
+    def span(self, low, high):
+        """Return (first, last), the indices whose values lie in
+        [low, high]; first > last when none do."""
+        if self.descending:
+            low, high = -high, -low
+        first = bisect.bisect_left(self.keys, low)
+        return first, bisect.bisect_right(self.keys, high) - 1
+
+
+class LightBuffer:
+    """The spheres that may lie between a point and a light (Haines and
+    Greenberg's light buffer): each sphere's angular extent seen from the
+    light, on a grid over the plane one unit along the axis from the light
+    to the scene. Key: u, v are coordinates on that plane."""
+
+    def __init__(self, light, spheres):
+        """Build the buffer for light (x, y, z) and spheres, a list of
+        (x, y, z, radius) tuples."""
+        self.light = light
+        self.always = []
+        self.cells = {}
+        lx, ly, lz = light
+        if not spheres:
+            self.axis = None
+            return
+        sx = sum(s[0] for s in spheres) / len(spheres) - lx
+        sy = sum(s[1] for s in spheres) / len(spheres) - ly
+        sz = sum(s[2] for s in spheres) / len(spheres) - lz
+        self.axis = _orthonormal_basis(sx, sy, sz)
+        boxes = []
+        for index, (x, y, z, radius) in enumerate(spheres):
+            u, v, w = self.coordinates(x - lx, y - ly, z - lz)
+            u_range = slope_range(u, w, radius)
+            v_range = slope_range(v, w, radius)
+            if u_range is None or v_range is None:
+                continue  # wholly behind the light: it blocks nothing ahead
+            if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
+                self.always.append(index)
+            else:
+                boxes.append((index, u_range, v_range))
+        self._grid(boxes)
+
+    def coordinates(self, x, y, z):
+        """Return the (u, v, w) components of a vector along the axes."""
+        e1, e2, a = self.axis
+        return (x * e1[0] + y * e1[1] + z * e1[2],
+                x * e2[0] + y * e2[1] + z * e2[2],
+                x * a[0] + y * a[1] + z * a[2])
+
+    def _grid(self, boxes):
+        """Spread the boxes over a grid of about one cell per box."""
+        if not boxes:
+            self.origin, self.cell_size = (0.0, 0.0), 1.0
+            return
+        u0 = min(b[1][0] for b in boxes)
+        v0 = min(b[2][0] for b in boxes)
+        extent = max(max(b[1][1] for b in boxes) - u0,
+                     max(b[2][1] for b in boxes) - v0)
+        side = max(1, min(512, int(math.sqrt(len(boxes)) * 2)))
+        self.origin, self.cell_size = (u0, v0), (extent / side) or 1.0
+        for index, (ul, uh), (vl, vh) in boxes:
+            i0, i1 = self._cell(ul, u0), self._cell(uh, u0)
+            j0, j1 = self._cell(vl, v0), self._cell(vh, v0)
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > side * side // 4 + 4:
+                self.always.append(index)
+                continue
+            for i in range(i0, i1 + 1):
+                for j in range(j0, j1 + 1):
+                    self.cells.setdefault((i, j), []).append(index)
+        self.always.sort()
+
+    def _cell(self, value, start):
+        """Return the grid index of a coordinate."""
+        return math.floor((value - start) / self.cell_size)
+
+    def candidates(self, x, y, z):
+        """Return two lists whose indices name the spheres that may block
+        the way from the point (x, y, z) to the light, or None when every
+        sphere may."""
+        if self.axis is None:
+            return (), self.always
+        lx, ly, lz = self.light
+        u, v, w = self.coordinates(x - lx, y - ly, z - lz)
+        if not w > 0.0:
+            return None
+        key = (self._cell(u / w, self.origin[0]),
+               self._cell(v / w, self.origin[1]))
+        return self.cells.get(key, ()), self.always
+
+
+def _orthonormal_basis(x, y, z):
+    """Return unit vectors (e1, e2, a) at right angles, a along (x, y, z)
+    (or along z when that is zero)."""
+    length = math.sqrt(x * x + y * y + z * z)
+    if not length > 0.0:
+        x, y, z, length = 0.0, 0.0, 1.0, 1.0
+    a = (x / length, y / length, z / length)
+    helper = (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0)
+    e1 = _cross(a, helper)
+    n = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+    e1 = (e1[0] / n, e1[1] / n, e1[2] / n)
+    return e1, _cross(a, e1), a
+
+
+def _cross(p, q):
+    """Return the cross product of two 3-tuples."""
+    return (p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2],
+            p[0] * q[1] - p[1] * q[0])
