@@ -164,10 +164,11 @@ _SAFE_SQUARE = 2.2250738585072014e-308  # as in vector_math
 
 class ScenePlan:
     """A scene compiled for the fast renderer: the view, the eye, the light
-    and for each sphere a tuple of floats (see _compile_sphere)."""
+    and for each sphere a tuple of floats (see _compile_sphere). With
+    cull=False every ray tries every sphere (to check the culling)."""
 
     def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
-                 sphere_list, color, light):
+                 sphere_list, color, light, cull=True):
         self.width, self.height = width, height
         self.xs, self.ys = pixel_points(min_x, max_x, min_y, max_y, width,
                                         height)
@@ -179,8 +180,8 @@ class ScenePlan:
         self.spheres = [_compile_sphere(s, eye_point, color, light)
                         for s in kept]
         bounds = [(s.center.x, s.center.y, s.center.z, s.radius) for s in kept]
-        self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds)
-        self.light_buffer = LightBuffer(self.light, bounds)
+        self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds, cull)
+        self.light_buffer = LightBuffer(self.light, bounds) if cull else None
 
 
 def _compile_sphere(sphere, eye_point, color, light):
@@ -255,7 +256,8 @@ def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):
     a = ux * ux + uy * uy + uz * uz
     if not a > 0.0:
         return False
-    candidates = plan.light_buffer.candidates(px, py, pz)
+    candidates = (None if plan.light_buffer is None
+                  else plan.light_buffer.candidates(px, py, pz))
     groups = (range(len(plan.spheres)),) if candidates is None else candidates
     spheres = plan.spheres
     for group in groups:

@@ -119,14 +119,15 @@ class ScreenBins:
     extent in the xz and yz planes; a sphere no primary ray can reach gets
     none."""
 
-    def __init__(self, eye, xs, ys, spheres):
+    def __init__(self, eye, xs, ys, spheres, cull=True):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
-        and spheres, a list of (x, y, z, radius) tuples."""
+        and spheres, a list of (x, y, z, radius) tuples; cull=False puts
+        every sphere in every pixel."""
         self.width = len(xs)
         ex, ey, ez = eye
         depth = 0.0 - ez  # the z component of every primary ray
         self.boxes = []
-        if depth == 0.0:  # rays parallel to the view plane: no projection
+        if depth == 0.0 or not cull:  # rays parallel to the view plane
             self.boxes = [(index, 0, len(xs) - 1, 0, len(ys) - 1)
                           for index in range(len(spheres))]
             return

@@ -1,0 +1,877 @@
+"""Tests for the ray caster: one TestCase per module, then the system tests.
+
+    python tests.py
+
+Expected values are worked out by hand (the comments show the arithmetic),
+with fractions, or are the course's own reference images in samples/.
+"""
+
+import contextlib
+import io
+import math
+import os
+import random
+import subprocess
+import sys
+import tempfile
+import unittest
+from fractions import Fraction
+
+import cast
+import collisions
+import commandline
+import ray_caster
+from data import Color, Finish, Light, Point, Ray, Sphere, Vector
+from utility import epsilon_equal
+from vector_math import (difference_point, difference_vector, dot_vector,
+                         length_vector, normalize_vector, scale_vector,
+                         translate_point, vector_from_to)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SAMPLES = os.path.join(HERE, 'samples')
+SMALL_VIEW = ['-view', '0.05859357', '0.44921857', '2.03125', '2.421875',
+              '20', '20']
+
+
+def sample(*parts):
+    """Return the path of a file in samples/."""
+    return os.path.join(SAMPLES, *parts)
+
+
+def read_bytes(path):
+    """Return the contents of a file as bytes."""
+    with open(path, 'rb') as stream:
+        return stream.read()
+
+
+class VectorAssertions:
+    """assertVectorAlmostEqual and friends for the data classes."""
+
+    def assertVectorAlmostEqual(self, actual, x, y, z, places=7):
+        self.assertAlmostEqual(actual.x, x, places=places)
+        self.assertAlmostEqual(actual.y, y, places=places)
+        self.assertAlmostEqual(actual.z, z, places=places)
+
+    def assertColorAlmostEqual(self, actual, r, g, b, places=7):
+        self.assertIsInstance(actual, Color)
+        self.assertAlmostEqual(actual.r, r, places=places)
+        self.assertAlmostEqual(actual.g, g, places=places)
+        self.assertAlmostEqual(actual.b, b, places=places)
+
+
+def plain_sphere(x, y, z, radius, color=(1.0, 1.0, 1.0),
+                 finish=(0.2, 0.4, 0.5, 0.05)):
+    """Return a Sphere from plain numbers."""
+    return Sphere(Point(x, y, z), radius, Color(*color), Finish(*finish))
+
+
+# ---------------------------------------------------------------- utility
+
+class TestUtility(unittest.TestCase):
+    """epsilon_equal: within 0.00001 is equal, beyond is not."""
+
+    def test_epsilon_equal(self):
+        cases = [
+            (1.0, 1.0, True),            # identical
+            (1.0, 1.000009, True),       # inside the tolerance
+            (1.0, 1.00002, False),       # outside it
+            (-3.0, -2.999991, True),     # negative, inside the tolerance
+            (math.inf, math.inf, True),  # the same infinity
+            (math.nan, math.nan, False),  # nan equals nothing
+        ]
+        for n, m, expected in cases:
+            with self.subTest(n=n, m=m):
+                self.assertIs(epsilon_equal(n, m), expected)
+
+    def test_epsilon_equal_custom_epsilon(self):
+        self.assertTrue(epsilon_equal(1.0, 1.4, 0.5))
+        self.assertFalse(epsilon_equal(1.0, 1.6, 0.5))
+
+
+# ---------------------------------------------------------------- data
+
+class TestData(unittest.TestCase):
+    """Each class keeps its arguments in order, compares every attribute,
+    refuses foreign types and has a repr that reads back."""
+
+    def test_point(self):
+        p = Point(1.0, -2.5, 3.25)
+        self.assertEqual((p.x, p.y, p.z), (1.0, -2.5, 3.25))
+
+    def test_vector(self):
+        v = Vector(0.5, 0.0, -7.0)
+        self.assertEqual((v.x, v.y, v.z), (0.5, 0.0, -7.0))
+
+    def test_ray(self):
+        r = Ray(Point(1.0, 2.0, 3.0), Vector(4.0, 5.0, 6.0))
+        self.assertEqual((r.pt.x, r.pt.y, r.pt.z), (1.0, 2.0, 3.0))
+        self.assertEqual((r.dir.x, r.dir.y, r.dir.z), (4.0, 5.0, 6.0))
+
+    def test_sphere(self):
+        s = Sphere(Point(1.0, 1.0, 0.0), 2.0, Color(0.0, 0.0, 1.0),
+                   Finish(0.2, 0.4, 0.5, 0.05))
+        self.assertEqual((s.center.x, s.center.y, s.center.z), (1.0, 1.0, 0.0))
+        self.assertEqual(s.radius, 2.0)
+        self.assertEqual((s.color.r, s.color.g, s.color.b), (0.0, 0.0, 1.0))
+        self.assertEqual(s.finish.ambient, 0.2)
+
+    def test_color(self):
+        c = Color(0.25, 0.5, 0.75)
+        self.assertEqual((c.r, c.g, c.b), (0.25, 0.5, 0.75))
+
+    def test_finish(self):
+        f = Finish(0.2, 0.4, 0.5, 0.05)
+        self.assertEqual((f.ambient, f.diffuse, f.specular, f.roughness),
+                         (0.2, 0.4, 0.5, 0.05))
+
+    def test_light(self):
+        light = Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5))
+        self.assertEqual(light.pt.x, -100.0)
+        self.assertEqual(light.color.g, 1.5)
+
+    def test_eq_every_attribute(self):
+        # Each row: a value, one equal to it within epsilon, and one that
+        # differs in a single attribute.
+        base_sphere = plain_sphere(1.0, 2.0, 3.0, 4.0)
+        rows = [
+            (Point(1.0, 2.0, 3.0), Point(1.000001, 2.0, 3.0), Point(1.0, 2.0, 3.1)),
+            (Vector(1.0, 2.0, 3.0), Vector(1.0, 2.000001, 3.0), Vector(1.0, 2.0, -3.0)),
+            (Ray(Point(0.0, 0.0, 0.0), Vector(1.0, 0.0, 0.0)),
+             Ray(Point(0.0, 0.0, 0.000001), Vector(1.0, 0.0, 0.0)),
+             Ray(Point(0.0, 0.0, 0.0), Vector(0.0, 1.0, 0.0))),
+            (Color(0.1, 0.2, 0.3), Color(0.1, 0.2, 0.300001), Color(0.1, 0.25, 0.3)),
+            (Finish(0.1, 0.2, 0.3, 0.4), Finish(0.1, 0.2, 0.3, 0.400001),
+             Finish(0.1, 0.2, 0.3, 0.5)),
+            (Light(Point(1.0, 1.0, 1.0), Color(1.0, 1.0, 1.0)),
+             Light(Point(1.0, 1.0, 1.0), Color(1.0, 1.0, 1.000001)),
+             Light(Point(1.0, 1.0, 1.0), Color(1.0, 0.0, 1.0))),
+            (base_sphere, plain_sphere(1.0, 2.0, 3.0, 4.000001),
+             plain_sphere(1.0, 2.0, 3.0, 4.0, finish=(0.2, 0.4, 0.5, 0.06))),
+            (base_sphere, base_sphere,
+             plain_sphere(1.0, 2.0, 3.0, 4.0, color=(1.0, 0.0, 1.0))),
+            (base_sphere, base_sphere, plain_sphere(1.0, 2.0, 3.5, 4.0)),
+            (base_sphere, base_sphere, plain_sphere(1.0, 2.0, 3.0, 4.5)),
+        ]
+        for value, same, different in rows:
+            with self.subTest(value=value):
+                self.assertTrue(value == same)
+                self.assertFalse(value == different)
+                self.assertTrue(value != different)
+
+    def test_eq_foreign_type_is_not_implemented(self):
+        self.assertIs(Point(1.0, 2.0, 3.0).__eq__(Vector(1.0, 2.0, 3.0)),
+                      NotImplemented)
+        self.assertFalse(Point(1.0, 2.0, 3.0) == (1.0, 2.0, 3.0))
+        self.assertFalse(Color(1.0, 1.0, 1.0) == 'white')
+
+    def test_repr_reads_back(self):
+        values = [Point(1.0, 2.0, 3.0), Vector(-1.5, 0.0, 2.0),
+                  Ray(Point(0.0, 0.0, -14.0), Vector(0.0, 0.0, 1.0)),
+                  plain_sphere(1.0, 1.0, 0.0, 2.0), Color(0.2, 0.4, 0.6),
+                  Finish(0.2, 0.4, 0.5, 0.05),
+                  Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5))]
+        self.assertEqual(repr(Vector(1.0, 2.0, 3.0)), 'Vector(1.0, 2.0, 3.0)')
+        for value in values:
+            with self.subTest(value=value):
+                self.assertEqual(eval(repr(value)), value)
+
+    def test_slots_refuse_new_attributes(self):
+        with self.assertRaises(AttributeError):
+            Point(1.0, 2.0, 3.0).w = 4.0
+
+
+# ---------------------------------------------------------------- vector_math
+
+class TestVectorMath(unittest.TestCase, VectorAssertions):
+    """The eight functions, on values worked out by hand."""
+
+    def test_scale_vector(self):
+        # <1, 2, 3> * 1.5 = <1.5, 3, 4.5> (the assignment's example)
+        self.assertVectorAlmostEqual(scale_vector(Vector(1.0, 2.0, 3.0), 1.5),
+                                     1.5, 3.0, 4.5)
+        self.assertVectorAlmostEqual(scale_vector(Vector(1.0, -2.0, 0.5), -2.0),
+                                     -2.0, 4.0, -1.0)
+
+    def test_scale_vector_returns_new_object(self):
+        v = Vector(1.0, 2.0, 3.0)
+        self.assertIsNot(scale_vector(v, 1.0), v)
+        self.assertEqual((v.x, v.y, v.z), (1.0, 2.0, 3.0))
+
+    def test_dot_vector(self):
+        # 1*4 + 2*-5 + 3*6 = 4 - 10 + 18 = 12
+        self.assertAlmostEqual(dot_vector(Vector(1.0, 2.0, 3.0),
+                                          Vector(4.0, -5.0, 6.0)), 12.0)
+        self.assertAlmostEqual(dot_vector(Vector(1.0, 0.0, 0.0),
+                                          Vector(0.0, 1.0, 0.0)), 0.0)
+
+    def test_length_vector(self):
+        self.assertAlmostEqual(length_vector(Vector(3.0, 4.0, 0.0)), 5.0)
+        # sqrt(4 + 16 + 16) = 6
+        self.assertAlmostEqual(length_vector(Vector(2.0, -4.0, 4.0)), 6.0)
+
+    def test_length_vector_beyond_float_squares(self):
+        # 3e200 and 4e200 have squares past the float range, and 3e-200,
+        # 4e-200 squares below it; the length is still 5e200 and 5e-200.
+        self.assertAlmostEqual(length_vector(Vector(3e200, 4e200, 0.0)) / 5e200, 1.0)
+        self.assertAlmostEqual(length_vector(Vector(3e-200, 0.0, 4e-200)) / 5e-200, 1.0)
+        self.assertEqual(length_vector(Vector(0.0, 0.0, 0.0)), 0.0)
+        self.assertEqual(length_vector(Vector(5e-324, 0.0, 0.0)), 5e-324)
+
+    def test_normalize_vector(self):
+        # <3, 0, 4> / 5
+        self.assertVectorAlmostEqual(normalize_vector(Vector(3.0, 0.0, 4.0)),
+                                     0.6, 0.0, 0.8)
+        # <1, 1, 1> / sqrt(3)
+        k = 1 / math.sqrt(3)
+        self.assertVectorAlmostEqual(normalize_vector(Vector(2.0, 2.0, 2.0)), k, k, k)
+
+    def test_normalize_zero_and_extreme_vectors(self):
+        # Each row: a vector and its direction. The zero vector and vectors
+        # that are not finite have none and give the zero vector.
+        rows = [
+            (Vector(0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+            (Vector(5e-324, 0.0, 0.0), (1.0, 0.0, 0.0)),        # subnormal
+            (Vector(0.0, -5e-324, 5e-324), (0.0, -math.sqrt(0.5), math.sqrt(0.5))),
+            (Vector(3e-170, 4e-170, 0.0), (0.6, 0.8, 0.0)),     # square underflows
+            (Vector(3e300, 0.0, -4e300), (0.6, 0.0, -0.8)),     # square overflows
+            (Vector(math.inf, 0.0, 0.0), (0.0, 0.0, 0.0)),
+            (Vector(math.nan, 1.0, 0.0), (0.0, 0.0, 0.0)),
+        ]
+        for vector, expected in rows:
+            with self.subTest(vector=vector):
+                self.assertVectorAlmostEqual(normalize_vector(vector), *expected)
+
+    def test_difference_point(self):
+        # <4, 5, 6> - <1, 7, -2> = <3, -2, 8>
+        self.assertVectorAlmostEqual(difference_point(Point(4.0, 5.0, 6.0),
+                                                      Point(1.0, 7.0, -2.0)),
+                                     3.0, -2.0, 8.0)
+        self.assertIsInstance(difference_point(Point(0, 0, 0), Point(0, 0, 0)), Vector)
+
+    def test_difference_vector(self):
+        self.assertVectorAlmostEqual(difference_vector(Vector(1.0, 1.0, 1.0),
+                                                       Vector(0.5, -1.0, 3.0)),
+                                     0.5, 2.0, -2.0)
+
+    def test_translate_point(self):
+        # <9, 0, 1> + <1, 2, 3> = <10, 2, 4> (the assignment's example)
+        moved = translate_point(Point(9.0, 0.0, 1.0), Vector(1.0, 2.0, 3.0))
+        self.assertIsInstance(moved, Point)
+        self.assertVectorAlmostEqual(moved, 10.0, 2.0, 4.0)
+
+    def test_vector_from_to(self):
+        # to - from = <1, 1, 1> - <0, 2, -1> = <1, -1, 2>
+        self.assertVectorAlmostEqual(vector_from_to(Point(0.0, 2.0, -1.0),
+                                                    Point(1.0, 1.0, 1.0)),
+                                     1.0, -1.0, 2.0)
+
+
+# ---------------------------------------------------------------- collisions
+
+class TestCollisions(unittest.TestCase, VectorAssertions):
+    """Ray/sphere hits on easy and skewed cases, the edge cases the
+    assignment names, and the culling structures."""
+
+    def hit(self, origin, direction, center, radius):
+        ray = Ray(Point(*origin), Vector(*direction))
+        return collisions.sphere_intersection_point(
+            ray, plain_sphere(*center, radius))
+
+    def test_intersection_cases(self):
+        # Each row: ray origin, direction, sphere centre, radius, expected
+        # point (None for no hit), with the reason.
+        rows = [
+            # along z into a unit sphere at the origin: enters at z = -1
+            ((0, 0, -5), (0, 0, 1), (0, 0, 0), 1.0, (0, 0, -1)),
+            # along x, direction not unit: still the near side, x = 3 - 2
+            ((-10, 0, 0), (4, 0, 0), (3, 0, 0), 2.0, (1, 0, 0)),
+            # skewed: from the origin along <1,1,1> to a sphere at (3,3,3)
+            # of radius sqrt(3): 3(t-3)^2 = 3 gives t = 2, the point (2,2,2)
+            ((0, 0, 0), (1, 1, 1), (3, 3, 3), math.sqrt(3), (2, 2, 2)),
+            # skewed and off-centre: from (0,-3,0) along <0,3,4> (length 5)
+            # to a sphere at (0,0,4) of radius 3: |(0,3t-3,4t-4)|^2 = 9
+            # gives 25(t-1)^2 = 9, t = 2/5, the point (0, -1.8, 1.6)
+            ((0, -3, 0), (0, 3, 4), (0, 0, 4), 3.0, (0, -1.8, 1.6)),
+            # starting inside: the way out, z = +1
+            ((0, 0, 0), (0, 0, 1), (0, 0, 0), 1.0, (0, 0, 1)),
+            # starting on the surface going in: t = 0 counts
+            ((0, 0, -1), (0, 0, 1), (0, 0, 0), 1.0, (0, 0, -1)),
+            # starting on the surface going out: t = 0 is the only root >= 0
+            ((0, 0, 1), (0, 0, 1), (0, 0, 0), 1.0, (0, 0, 1)),
+            # the sphere is behind the ray: both roots negative
+            ((0, 0, 5), (0, 0, 1), (0, 0, 0), 1.0, None),
+            # glancing: touches the sphere at one point (1, 0, 0)
+            ((1, 0, -5), (0, 0, 1), (0, 0, 0), 1.0, (1, 0, 0)),
+            # passes just beside it
+            ((1.001, 0, -5), (0, 0, 1), (0, 0, 0), 1.0, None),
+            # a zero direction meets nothing
+            ((0, 0, -5), (0, 0, 0), (0, 0, 0), 1.0, None),
+            # a sphere of radius 0 is never hit, even straight on
+            ((0, 0, -5), (0, 0, 1), (0, 0, 0), 0.0, None),
+        ]
+        for origin, direction, center, radius, expected in rows:
+            with self.subTest(origin=origin, direction=direction):
+                point = self.hit(origin, direction, center, radius)
+                if expected is None:
+                    self.assertIsNone(point)
+                else:
+                    self.assertIsInstance(point, Point)
+                    self.assertVectorAlmostEqual(point, *expected)
+
+    def test_intersection_far_away_is_accurate(self):
+        # A unit sphere 1e8 away straight ahead: the textbook formula loses
+        # every digit of c here and puts the hit at the centre; the hit is
+        # the near pole, z = -1, to within the spacing of floats at 1e8.
+        for distance in (1e7, 1e8, 1e12):
+            with self.subTest(distance=distance):
+                point = self.hit((0, 0, -distance), (0, 0, distance - 0.5),
+                                 (0, 0, 0), 1.0)
+                self.assertIsNotNone(point)
+                self.assertAlmostEqual(point.z, -1.0,
+                                       delta=4 * distance * sys.float_info.epsilon)
+
+    def test_find_intersection_points_in_list_order(self):
+        near = plain_sphere(0.0, 0.0, 0.0, 1.0)
+        far = plain_sphere(0.0, 0.0, 10.0, 1.0)
+        missed = plain_sphere(5.0, 5.0, 5.0, 1.0)
+        ray = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 0.0, 1.0))
+        found = collisions.find_intersection_points([far, missed, near], ray)
+        self.assertEqual(found, [(far, Point(0.0, 0.0, 9.0)),
+                                 (near, Point(0.0, 0.0, -1.0))])
+        self.assertEqual(collisions.find_intersection_points([missed], ray), [])
+        self.assertEqual(collisions.find_intersection_points([], ray), [])
+
+    def test_sphere_normal_at_point(self):
+        sphere = plain_sphere(1.0, 2.0, 3.0, 5.0)
+        # (4, 6, 3) - (1, 2, 3) = <3, 4, 0>, over its length 5
+        normal = collisions.sphere_normal_at_point(sphere, Point(4.0, 6.0, 3.0))
+        self.assertVectorAlmostEqual(normal, 0.6, 0.8, 0.0)
+        normal = collisions.sphere_normal_at_point(sphere, Point(1.0, 2.0, -2.0))
+        self.assertVectorAlmostEqual(normal, 0.0, 0.0, -1.0)
+
+    def test_slope_range(self):
+        # A circle of radius 1 at distance 2 straight ahead: the tangents
+        # are at 30 degrees, slopes +-tan(30) = +-1/sqrt(3).
+        low, high = collisions.slope_range(0.0, 2.0, 1.0)
+        self.assertAlmostEqual(low, -1 / math.sqrt(3))
+        self.assertAlmostEqual(high, 1 / math.sqrt(3))
+        # Wholly behind: no ray with V > 0 meets it.
+        self.assertIsNone(collisions.slope_range(0.0, -2.0, 1.0))
+        # Beside the origin, crossing V = 0: unbounded on one side.
+        low, high = collisions.slope_range(2.0, 0.0, 1.0)
+        self.assertEqual(high, math.inf)
+        self.assertAlmostEqual(low, math.tan(math.pi / 2 - math.pi / 6))
+        # The origin inside: every slope.
+        self.assertEqual(collisions.slope_range(0.1, 0.1, 1.0),
+                         (-math.inf, math.inf))
+
+    def test_culling_never_drops_a_sphere_that_is_hit(self):
+        # Random spheres and rays: every sphere the intersection test hits
+        # is among the candidates the screen bins and the light buffer give.
+        rng = random.Random(101)
+        for trial in range(6):
+            spheres = [plain_sphere(rng.uniform(-6, 6), rng.uniform(-5, 5),
+                                    rng.uniform(-4, 12), rng.uniform(0.05, 2.5))
+                       for _ in range(25)]
+            bounds = [(s.center.x, s.center.y, s.center.z, s.radius) for s in spheres]
+            eye = (rng.uniform(-3, 3), rng.uniform(-3, 3),
+                   rng.choice([-14.0, -6.0, 14.0]))
+            xs, ys = cast.pixel_points(-10.0, 10.0, -7.5, 7.5, 40, 30)
+            bins = collisions.ScreenBins(eye, xs, ys, bounds)
+            for j, pixels in enumerate(bins.rows(0, len(ys))):
+                for i, candidates in enumerate(pixels):
+                    ray = Ray(Point(*eye), Vector(xs[i] - eye[0], ys[j] - eye[1],
+                                                  0.0 - eye[2]))
+                    for index, sphere in enumerate(spheres):
+                        if collisions.sphere_intersection_point(ray, sphere):
+                            self.assertIn(index, candidates or ())
+            light = (rng.uniform(-100, 100), rng.uniform(-100, 100),
+                     rng.uniform(-100, 100))
+            buffer = collisions.LightBuffer(light, bounds)
+            for _ in range(300):
+                start = Point(rng.uniform(-8, 8), rng.uniform(-8, 8),
+                              rng.uniform(-8, 14))
+                ray = Ray(start, normalize_vector(vector_from_to(start, Point(*light))))
+                groups = buffer.candidates(start.x, start.y, start.z)
+                if groups is None:
+                    continue  # every sphere is tried
+                named = set(groups[0]) | set(groups[1])
+                for index, sphere in enumerate(spheres):
+                    if collisions.sphere_intersection_point(ray, sphere):
+                        self.assertIn(index, named)
+
+
+# ---------------------------------------------------------------- cast
+
+class TestCast(unittest.TestCase, VectorAssertions):
+    """cast_ray's light model on scenes worked out by hand, the conversion
+    to bytes, and the fast path against the teaching path."""
+
+    # A unit sphere at the origin seen from (0, 0, -5) straight on: the hit
+    # is (0, 0, -1), N = <0, 0, -1>, p_e = (0, 0, -1.01). The light sits at
+    # p_e + <0, 3, -4>, so L_dir = <0, 0.6, -0.8> and N.L_dir = 0.8. The
+    # reflection L_dir - 2(0.8)N = <0, 0.6, 0.8>, V_dir = <0, 0, 1>, so the
+    # specular intensity is 0.8.
+    RAY = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 0.0, 1.0))
+    EYE = Point(0.0, 0.0, -5.0)
+    LIGHT = Light(Point(0.0, 3.0, -5.01), Color(1.0, 1.0, 1.0))
+    AMBIENT = Color(1.0, 1.0, 1.0)
+
+    def sphere(self, specular=0.5, roughness=0.5):
+        return plain_sphere(0.0, 0.0, 0.0, 1.0, color=(0.8, 0.4, 0.2),
+                            finish=(0.5, 0.25, specular, roughness))
+
+    def test_miss_is_white(self):
+        ray = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 1.0, 0.0))
+        self.assertColorAlmostEqual(
+            cast.cast_ray(ray, [self.sphere()], self.AMBIENT, self.LIGHT, self.EYE),
+            1.0, 1.0, 1.0)
+        self.assertColorAlmostEqual(
+            cast.cast_ray(ray, [], self.AMBIENT, self.LIGHT, self.EYE),
+            1.0, 1.0, 1.0)
+
+    def test_ambient_diffuse_and_specular(self):
+        # ambient: colour * 0.5 * 1 = (0.4, 0.2, 0.1)
+        # diffuse: 0.8 * 1 * colour * 0.25 = (0.16, 0.08, 0.04)
+        # specular: 1 * 0.5 * 0.8 ** (1 / 0.5) = 0.5 * 0.64 = 0.32
+        seen = cast.cast_ray(self.RAY, [self.sphere()], self.AMBIENT, self.LIGHT,
+                             self.EYE)
+        self.assertColorAlmostEqual(seen, 0.4 + 0.16 + 0.32, 0.2 + 0.08 + 0.32,
+                                    0.1 + 0.04 + 0.32)
+
+    def test_ambient_uses_ambient_color(self):
+        # ambient light (0.5, 1, 2): colour * 0.5 * it = (0.2, 0.2, 0.2)
+        seen = cast.cast_ray(self.RAY, [self.sphere()], Color(0.5, 1.0, 2.0),
+                             self.LIGHT, self.EYE)
+        self.assertColorAlmostEqual(seen, 0.2 + 0.16 + 0.32, 0.2 + 0.08 + 0.32,
+                                    0.2 + 0.04 + 0.32)
+
+    def test_shadowed_point_has_only_ambient(self):
+        # A small sphere at p_e + 2.5 L_dir = (0, 1.5, -3.01) blocks the light.
+        blocker = plain_sphere(0.0, 1.5, -3.01, 0.5)
+        seen = cast.cast_ray(self.RAY, [self.sphere(), blocker], self.AMBIENT,
+                             self.LIGHT, self.EYE)
+        self.assertColorAlmostEqual(seen, 0.4, 0.2, 0.1)
+
+    def test_sphere_beyond_the_light_casts_no_shadow(self):
+        # The same sphere on the same line but past the light (t = 7.5 > 5).
+        beyond = plain_sphere(0.0, 4.5, -7.01, 0.5)
+        seen = cast.cast_ray(self.RAY, [self.sphere(), beyond], self.AMBIENT,
+                             self.LIGHT, self.EYE)
+        self.assertColorAlmostEqual(seen, 0.88, 0.6, 0.46)
+
+    def test_light_behind_the_surface_adds_nothing(self):
+        light = Light(Point(0.0, 0.0, 10.0), Color(1.0, 1.0, 1.0))
+        seen = cast.cast_ray(self.RAY, [self.sphere()], self.AMBIENT, light,
+                             self.EYE)
+        self.assertColorAlmostEqual(seen, 0.4, 0.2, 0.1)
+
+    def test_specular_absent_when_reflection_points_away(self):
+        # With the eye at (0, 0, 5), V_dir = <0, 0, -1>: intensity -0.8.
+        seen = cast.cast_ray(self.RAY, [self.sphere()], self.AMBIENT, self.LIGHT,
+                             Point(0.0, 0.0, 5.0))
+        self.assertColorAlmostEqual(seen, 0.56, 0.28, 0.14)
+
+    def test_specular_absent_for_zero_specular_or_roughness(self):
+        # specular 0, roughness 0 (a highlight of no area), roughness < 0
+        for specular, roughness in ((0.0, 0.5), (0.5, 0.0), (0.5, -1.0)):
+            with self.subTest(specular=specular, roughness=roughness):
+                seen = cast.cast_ray(self.RAY, [self.sphere(specular, roughness)],
+                                     self.AMBIENT, self.LIGHT, self.EYE)
+                self.assertColorAlmostEqual(seen, 0.56, 0.28, 0.14)
+
+    def test_tiny_roughness_does_not_overflow(self):
+        # 1/1e-320 overflows to inf: 0.8 ** inf = 0, no highlight, no error.
+        seen = cast.cast_ray(self.RAY, [self.sphere(0.5, 1e-320)], self.AMBIENT,
+                             self.LIGHT, self.EYE)
+        self.assertColorAlmostEqual(seen, 0.56, 0.28, 0.14)
+
+    def test_nearest_sphere_whatever_the_order(self):
+        near = plain_sphere(0.0, 0.0, 0.0, 1.0, color=(1.0, 0.0, 0.0),
+                            finish=(1.0, 0.0, 0.0, 0.5))
+        far = plain_sphere(0.0, 0.0, 4.0, 2.0, color=(0.0, 0.0, 1.0),
+                           finish=(1.0, 0.0, 0.0, 0.5))
+        for spheres in ([near, far], [far, near]):
+            with self.subTest(order=spheres):
+                self.assertColorAlmostEqual(
+                    cast.cast_ray(self.RAY, spheres, self.AMBIENT, self.LIGHT,
+                                  self.EYE), 1.0, 0.0, 0.0)
+
+    def test_tie_goes_to_the_first_sphere(self):
+        red = plain_sphere(0.0, 0.0, 0.0, 1.0, color=(1.0, 0.0, 0.0),
+                           finish=(1.0, 0.0, 0.0, 0.5))
+        blue = plain_sphere(0.0, 0.0, 0.0, 1.0, color=(0.0, 0.0, 1.0),
+                            finish=(1.0, 0.0, 0.0, 0.5))
+        seen = cast.cast_ray(self.RAY, [blue, red], self.AMBIENT, self.LIGHT,
+                             self.EYE)
+        self.assertColorAlmostEqual(seen, 0.0, 0.0, 1.0)
+
+    def test_channel_byte_clamps_both_ends(self):
+        # Each row: a channel value and its byte (value * 255, truncated).
+        rows = [(0.0, 0), (1.0, 255), (0.5, 127), (1.1, 255), (-0.5, 0),
+                (0.999, 254), (math.inf, 255), (-math.inf, 0), (math.nan, 0),
+                (1e308, 255)]
+        for value, expected in rows:
+            with self.subTest(value=value):
+                self.assertEqual(cast.channel_byte(value), expected)
+
+    def test_pixel_points_from_the_index(self):
+        # The assignment's example: x -4 -2 0 2, y 2 0.
+        xs, ys = cast.pixel_points(-4, 4, -2, 2, 4, 2)
+        self.assertEqual(xs, [-4.0, -2.0, 0.0, 2.0])
+        self.assertEqual(ys, [2.0, 0.0])
+        # min_x + i*dx, never a running sum: with dx = 0.1, 8 * 0.1 is 0.8
+        # while adding 0.1 eight times gives 0.7999999999999999.
+        xs, _ = cast.pixel_points(0.0, 1.0, 0.0, 1.0, 10, 1)
+        self.assertEqual(xs[8], 0.8)
+
+    def test_header_and_row_text(self):
+        self.assertEqual(cast.p3_header(512, 384), 'P3\n512 384\n255\n')
+        self.assertEqual(cast.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
+                         '255\n127\n0\n255\n0\n51\n')
+
+    def test_cast_all_rays_writes_p3(self):
+        out = io.StringIO()
+        sphere = plain_sphere(0.0, 0.0, 0.0, 1.0, color=(1.0, 0.0, 0.0),
+                              finish=(1.0, 0.0, 0.0, 0.5))
+        # 2 x 1 pixels at x = -4 (misses) and x = 0 (hits straight on)
+        cast.cast_all_rays(-4.0, 4.0, -1.0, 0.0, 2, 1, Point(0.0, 0.0, -14.0),
+                           [sphere], Color(1.0, 1.0, 1.0), self.LIGHT, out)
+        self.assertEqual(out.getvalue(),
+                         'P3\n2 1\n255\n255\n255\n255\n255\n0\n0\n')
+
+    def render(self, spheres, view=(-10.0, 10.0, -7.5, 7.5, 48, 36),
+               eye=Point(0.0, 0.0, -14.0), light=None, **options):
+        light = light or Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5))
+        out = io.StringIO()
+        cast.cast_all_rays(*view, eye, spheres, Color(1.0, 1.0, 1.0), light,
+                           out, **options)
+        return out.getvalue()
+
+    def random_scene(self, rng, count):
+        return [plain_sphere(rng.uniform(-8, 8), rng.uniform(-6, 6),
+                             rng.uniform(-6, 20), rng.uniform(0.2, 3),
+                             color=(rng.random(), rng.random(), rng.random()),
+                             finish=(rng.random() * 0.5, rng.random(),
+                                     rng.choice([0.0, rng.random()]),
+                                     rng.choice([0.05, 0.5, rng.random()])))
+                for _ in range(count)]
+
+    def test_fast_path_matches_teaching_path_on_random_scenes(self):
+        rng = random.Random(7)
+        for trial in range(5):
+            spheres = self.random_scene(rng, 12)
+            eye = Point(rng.uniform(-2, 2), rng.uniform(-2, 2),
+                        rng.choice([-14.0, -30.0, 25.0]))
+            light = Light(Point(rng.uniform(-100, 100), rng.uniform(-100, 100),
+                                rng.uniform(-100, 100)), Color(1.5, 1.2, 0.9))
+            with self.subTest(trial=trial):
+                self.assertEqual(self.render(spheres, eye=eye, light=light),
+                                 self.render(spheres, eye=eye, light=light,
+                                             teaching=True))
+
+    def test_fast_path_matches_teaching_path_on_many_rays(self):
+        # Ray by ray, random directions from a random eye, including rays
+        # that start inside spheres.
+        rng = random.Random(11)
+        spheres = self.random_scene(rng, 10)
+        light = Light(Point(30.0, 60.0, -40.0), Color(1.0, 1.0, 1.0))
+        for _ in range(40):
+            eye = Point(rng.uniform(-8, 8), rng.uniform(-6, 6), rng.uniform(-20, 5))
+            view = (-10.0, 10.0, -7.5, 7.5, 6, 5)
+            self.assertEqual(self.render(spheres, view=view, eye=eye, light=light),
+                             self.render(spheres, view=view, eye=eye, light=light,
+                                         teaching=True))
+
+    def test_fast_path_same_bytes_for_any_number_of_processes(self):
+        rng = random.Random(3)
+        spheres = self.random_scene(rng, 30)
+        view = (-10.0, 10.0, -7.5, 7.5, 160, 120)
+        one = self.render(spheres, view=view, jobs=1)
+        self.assertEqual(one, self.render(spheres, view=view, jobs=2))
+        self.assertEqual(one, self.render(spheres, view=view, jobs=3))
+
+    def test_culling_moves_no_pixel(self):
+        # The plan with its bins and light buffer against the same plan
+        # trying every sphere for every ray, on the bunny at low resolution.
+        spheres = ray_caster.load_scene(sample('bunny_small.in'), self.fail)
+        args = (-10.0, 10.0, -7.5, 7.5, 128, 96, Point(0.0, 0.0, -14.0),
+                spheres, Color(1.0, 1.0, 1.0),
+                Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)))
+        culled = cast.ScenePlan(*args)
+        brute = cast.ScenePlan(*args, cull=False)
+        self.assertIn(None, next(culled.bins.rows(0, 1)))  # it does cull
+        self.assertEqual(''.join(cast.image_text(culled, 1)),
+                         ''.join(cast.image_text(brute, 1)))
+
+
+# ---------------------------------------------------------------- commandline
+
+class TestCommandline(unittest.TestCase):
+    """Each rule of Part E's flags."""
+
+    def parse(self, text):
+        return commandline.parse_arguments(text.split())
+
+    def test_defaults(self):
+        settings = self.parse('scene.in')
+        self.assertEqual(settings.filename, 'scene.in')
+        self.assertEqual(settings.eye, (0.0, 0.0, -14.0))
+        self.assertEqual(settings.view, (-10.0, 10.0, -7.5, 7.5, 512, 384))
+        self.assertEqual(settings.light, (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5))
+        self.assertEqual(settings.ambient, (1.0, 1.0, 1.0))
+        self.assertEqual(settings.warnings, [])
+
+    def test_flags_in_any_order(self):
+        settings = self.parse('s.in -ambient 0.2 1 0.2 -eye 1 2 3 '
+                              '-light 1 2 3 0.5 0.6 0.7 -view -1 1 -2 2 30 20')
+        self.assertEqual(settings.eye, (1.0, 2.0, 3.0))
+        self.assertEqual(settings.view, (-1.0, 1.0, -2.0, 2.0, 30, 20))
+        self.assertEqual(settings.light, (1.0, 2.0, 3.0, 0.5, 0.6, 0.7))
+        self.assertEqual(settings.ambient, (0.2, 1.0, 0.2))
+
+    def test_repeated_flag_last_wins(self):
+        self.assertEqual(self.parse('s.in -eye 1 2 3 -eye 4 5 6').eye,
+                         (4.0, 5.0, 6.0))
+
+    def test_flag_name_ends_the_values_before_it(self):
+        settings = self.parse('s.in -eye 1 -view -5 5 -5 5 10 10')
+        self.assertEqual(settings.eye, (1.0, 0.0, -14.0))
+        self.assertEqual(settings.view, (-5.0, 5.0, -5.0, 5.0, 10, 10))
+
+    def test_bad_value_takes_its_default(self):
+        # Each row: the words after -eye and the eye they give.
+        rows = [('1 bob', (1.0, 0.0, -14.0)), ('nan 2 3', (0.0, 2.0, 3.0)),
+                ('1 inf 3', (1.0, 0.0, 3.0)), ('1e400 2 3', (0.0, 2.0, 3.0)),
+                ('1 2 0x10', (1.0, 2.0, -14.0)), ('1_0 2 3', (0.0, 2.0, 3.0)),
+                ('-1.5e1 .5 -.25', (-15.0, 0.5, -0.25)), ('', (0.0, 0.0, -14.0))]
+        for words, expected in rows:
+            with self.subTest(words=words):
+                settings = self.parse('s.in -eye ' + words)
+                self.assertEqual(settings.eye, expected)
+
+    def test_bad_value_is_warned_about(self):
+        warnings = self.parse('s.in -eye 1 bob 3').warnings
+        self.assertEqual(len(warnings), 1)
+        self.assertIn("'bob'", warnings[0])
+
+    def test_width_and_height_must_be_positive_whole_numbers(self):
+        # Each row: the width and height words and the sizes they give.
+        rows = [('640 480', (640, 480)), ('512.0 1e2', (512, 100)),
+                ('0 480', (512, 480)), ('-640 480', (512, 480)),
+                ('64.5 48', (512, 48)), ('64 bob', (64, 384)),
+                ('64', (64, 384))]
+        for words, expected in rows:
+            with self.subTest(words=words):
+                view = self.parse('s.in -view -1 1 -1 1 ' + words).view
+                self.assertEqual(view[4:], expected)
+                self.assertIsInstance(view[4], int)
+
+    def test_unknown_word_is_ignored_with_a_warning(self):
+        settings = self.parse('s.in -fish 3 -eye 1 2 3')
+        self.assertEqual(settings.eye, (1.0, 2.0, 3.0))
+        self.assertEqual(len(settings.warnings), 2)
+        self.assertIn("'-fish'", settings.warnings[0])
+
+    def test_no_file_is_a_usage_error(self):
+        for argv in ([], ['-eye', '1', '2', '3']):
+            with self.subTest(argv=argv):
+                with self.assertRaises(commandline.UsageError) as raised:
+                    commandline.parse_arguments(argv)
+                self.assertEqual(str(raised.exception), commandline.USAGE)
+
+    def test_parse_number(self):
+        rows = [('1', 1.0), ('-2.5', -2.5), ('+.5', 0.5), ('1e3', 1000.0),
+                ('5.', 5.0), ('1e400', None), ('nan', None), ('inf', None),
+                ('-infinity', None), ('1,5', None), ('', None), ('٣', None),
+                ('1 2', None), ('--1', None), ('e5', None), ('.', None)]
+        for text, expected in rows:
+            with self.subTest(text=text):
+                self.assertEqual(commandline.parse_number(text), expected)
+
+
+# ---------------------------------------------------------------- ray_caster
+
+@contextlib.contextmanager
+def in_temporary_directory():
+    """Run the body in a new empty directory, then go back and remove it."""
+    previous = os.getcwd()
+    with tempfile.TemporaryDirectory() as directory:
+        os.chdir(directory)
+        try:
+            yield directory
+        finally:
+            os.chdir(previous)
+
+
+def run_main(argv):
+    """Return (exit code, standard error) of ray_caster.main(argv)."""
+    errors = io.StringIO()
+    with contextlib.redirect_stderr(errors):
+        code = ray_caster.main(argv)
+    return code, errors.getvalue()
+
+
+class TestRayCaster(unittest.TestCase):
+    """Reading scene lines, the messages, the exit codes, the output file."""
+
+    def test_sphere_from_line(self):
+        sphere = ray_caster.sphere_from_line(
+            '1.0 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05\n')
+        self.assertEqual(sphere, plain_sphere(1.0, 1.0, 0.0, 2.0, (1.0, 0.0, 1.0),
+                                              (0.2, 0.4, 0.5, 0.05)))
+        # Integers, tabs and a CRLF end are fine.
+        self.assertEqual(ray_caster.sphere_from_line('1\t1 0 2 1 0 1 .2 .4 .5 .05\r\n'),
+                         sphere)
+
+    def test_malformed_lines(self):
+        # Each row: a line that is not a sphere, and why.
+        rows = [
+            '',                                                  # blank
+            '   \n',                                             # only spaces
+            '1.0 1.0 0.0',                                       # too few
+            '1.0 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05 3',    # too many
+            '4.7 1.0 2.0 2.0 2.0 bob 2.0 0.2 0.4 0.8 0.0',       # a word
+            'nan 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05',      # nan
+            '1.0 inf 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05',      # infinity
+            '1.0 1.0 1e400 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05',    # overflows
+            '1.0,1.0,0.0,2.0,1.0,0.0,1.0,0.2,0.4,0.5,0.05',      # commas
+        ]
+        for line in rows:
+            with self.subTest(line=line):
+                self.assertIsNone(ray_caster.sphere_from_line(line))
+
+    def test_read_spheres_reports_each_malformed_line(self):
+        messages = []
+        with open(sample('malformed.in'), 'rb') as scene:
+            lines = [line.decode('latin-1') for line in scene]
+        spheres = ray_caster.read_spheres(lines, messages.append)
+        with open(sample('malformed.expected')) as expected:
+            self.assertEqual(messages, expected.read().splitlines())
+        self.assertEqual(len(spheres), 2)
+
+    def test_line_endings_do_not_matter(self):
+        expected = ray_caster.load_scene(sample('sphere.in'), self.fail)
+        for name in ('sphere_crlf.in', 'sphere_no_final_newline.in'):
+            with self.subTest(name=name):
+                self.assertEqual(ray_caster.load_scene(sample(name), self.fail),
+                                 expected)
+
+    def test_no_arguments_prints_usage_and_exits_2(self):
+        code, errors = run_main([])
+        self.assertEqual(code, 2)
+        self.assertEqual(errors, commandline.USAGE + '\n')
+
+    def test_missing_file_exits_1_and_writes_nothing(self):
+        with in_temporary_directory():
+            code, errors = run_main(['no-such-scene.in'])
+            self.assertEqual(code, 1)
+            self.assertEqual(errors.count('\n'), 1)
+            self.assertIn('no-such-scene.in', errors)
+            self.assertIn('No such file', errors)
+            self.assertEqual(os.listdir('.'), [])
+
+    def test_directory_as_scene_exits_1(self):
+        with in_temporary_directory():
+            os.mkdir('scene')
+            code, errors = run_main(['scene'])
+            self.assertEqual(code, 1)
+            self.assertIn('scene', errors)
+            self.assertEqual(os.listdir('.'), ['scene'])
+
+    def test_writes_image_and_messages(self):
+        with in_temporary_directory():
+            code, errors = run_main([sample('malformed.in')] + SMALL_VIEW)
+            self.assertEqual(code, 0)
+            with open(sample('malformed.expected')) as expected:
+                self.assertEqual(errors, expected.read())
+            self.assertEqual(sorted(os.listdir('.')), ['image.ppm'])
+            with open('image.ppm') as image:
+                self.assertEqual(image.read(), self_render_small())
+
+    def test_unknown_flag_is_reported_on_stderr(self):
+        with in_temporary_directory():
+            code, errors = run_main([sample('sphere.in'), '-fish'] + SMALL_VIEW)
+            self.assertEqual(code, 0)
+            self.assertIn("'-fish'", errors)
+
+
+def self_render_small():
+    """Return the teaching path's image of the malformed sample's two valid
+    spheres (those of sphere.in) in the small view."""
+    spheres = [plain_sphere(1.0, 1.0, 0.0, 2.0, (1.0, 0.0, 1.0), (0.2, 0.4, 0.5, 0.05)),
+               plain_sphere(8.0, -10.0, 110.0, 100.0, (0.2, 0.2, 0.6),
+                            (0.4, 0.8, 0.0, 0.05))]
+    out = io.StringIO()
+    cast.cast_all_rays(0.05859357, 0.44921857, 2.03125, 2.421875, 20, 20,
+                       Point(0.0, 0.0, -14.0), spheres, Color(1.0, 1.0, 1.0),
+                       Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)),
+                       out, teaching=True)
+    return out.getvalue()
+
+
+# ---------------------------------------------------------------- system
+
+class TestSystem(unittest.TestCase):
+    """The programs as a user runs them, byte for byte against the course's
+    reference images in samples/."""
+
+    def run_program(self, *argv):
+        """Run a program of this package in a new directory; return its
+        exit code, standard output, standard error and image.ppm (or None)."""
+        with tempfile.TemporaryDirectory() as directory:
+            done = subprocess.run([sys.executable, os.path.join(HERE, argv[0])]
+                                  + list(argv[1:]), cwd=directory,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            image = os.path.join(directory, 'image.ppm')
+            written = read_bytes(image) if os.path.exists(image) else None
+        return done.returncode, done.stdout, done.stderr, written
+
+    def assertRendersReference(self, reference, *argv):
+        code, _, errors, image = self.run_program('ray_caster.py', *argv)
+        self.assertEqual((code, errors), (0, b''))
+        self.assertTrue(image == read_bytes(sample(reference)),
+                        '%s differs from %s' % (' '.join(argv), reference))
+
+    def test_casting_test_prints_part5(self):
+        code, output, errors, _ = self.run_program('casting_test.py')
+        self.assertEqual((code, errors), (0, b''))
+        self.assertTrue(output == read_bytes(sample('casting_test', 'part5.ppm')))
+
+    def test_sphere_light_ambient(self):
+        self.assertRendersReference(
+            'sphere_light_ambient.ppm', sample('sphere.in'),
+            '-light', '-100', '100', '-100', '0.8', '1.5', '0.8',
+            '-ambient', '0.2', '1.0', '0.2')
+
+    def test_casting_test_parts_through_ray_caster(self):
+        # Parts 1 to 4 are Part 5's scene with the later terms switched off
+        # in the finish (part1.in .. part4.in); part5.in is Part 5's scene.
+        for part in range(1, 6):
+            scene = sample('casting_test', 'part%d.in' % part)
+            with self.subTest(part=part):
+                self.assertRendersReference(
+                    os.path.join('casting_test', 'part%d.ppm' % part), scene)
+                self.assertRendersReference(
+                    os.path.join('casting_test', 'part%d_small.ppm' % part),
+                    scene, *SMALL_VIEW)
+
+    def test_independent_references(self):
+        self.assertRendersReference(os.path.join('independent', 'sphere.ppm'),
+                                    sample('sphere.in'))
+        self.assertRendersReference(os.path.join('independent', 'bunny_small.ppm'),
+                                    sample('bunny_small.in'))
+
+    def test_teaching_path_renders_part5_small(self):
+        spheres = ray_caster.load_scene(sample('casting_test', 'part5.in'), self.fail)
+        out = io.StringIO()
+        cast.cast_all_rays(0.05859357, 0.44921857, 2.03125, 2.421875, 20, 20,
+                           Point(0.0, 0.0, -14.0), spheres, Color(1.0, 1.0, 1.0),
+                           Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)),
+                           out, teaching=True)
+        self.assertEqual(out.getvalue().encode(),
+                         read_bytes(sample('casting_test', 'part5_small.ppm')))
+
+
+if __name__ == '__main__':
+    unittest.main()
