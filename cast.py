@@ -121,10 +121,18 @@ def p3_header(width, height):
 
 
 def row_text(row):
-    """Return the P3 text of a row of (r, g, b) float triples."""
+    """Return the P3 text of a row of (r, g, b) float triples, each channel
+    converted as channel_byte does (written out: this runs for every
+    pixel)."""
     text = _CHANNEL_TEXT
-    return ''.join([text[channel_byte(r)] + text[channel_byte(g)]
-                    + text[channel_byte(b)] for r, g, b in row])
+    parts = []
+    append = parts.append
+    for r, g, b in row:
+        r, g, b = r * 255, g * 255, b * 255
+        append(text[255 if r >= 255 else int(r) if r > 0 else 0])
+        append(text[255 if g >= 255 else int(g) if g > 0 else 0])
+        append(text[255 if b >= 255 else int(b) if b > 0 else 0])
+    return ''.join(parts)
 
 
 def pixel_points(min_x, max_x, min_y, max_y, width, height):
@@ -161,10 +169,12 @@ def teaching_rows(min_x, max_x, min_y, max_y, width, height, eye_point,
 
 _SAFE_SQUARE = 2.2250738585072014e-308  # as in vector_math
 
+_FEW_SPHERES = 4
+
 
 class ScenePlan:
-    """A scene compiled for the fast renderer: the view, the eye, the light
-    and for each sphere a tuple of floats (see _compile_sphere). With
+    """A scene compiled for the fast renderer: the view, the eye, the light,
+    and for each sphere three tuples of floats (see _compile_sphere). With
     cull=False every ray tries every sphere (to check the culling)."""
 
     def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
@@ -177,62 +187,204 @@ class ScenePlan:
         self.light_color = (light.color.r, light.color.g, light.color.b)
         # A sphere of radius 0 is never hit: it is left out here.
         kept = [s for s in sphere_list if s.radius * s.radius > 0.0]
-        self.spheres = [_compile_sphere(s, eye_point, color, light)
-                        for s in kept]
+        compiled = [_compile_sphere(s, eye_point, color, light) for s in kept]
+        self.primary = [p for p, _ in compiled]
+        self.shadow = [s for _, s in compiled]
         bounds = [(s.center.x, s.center.y, s.center.z, s.radius) for s in kept]
-        self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds, cull)
-        self.light_buffer = LightBuffer(self.light, bounds) if cull else None
+        self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
+                               self.primary, cull)
+        # Below a few spheres, trying them all beats looking them up.
+        self.light_buffer = (LightBuffer(self.light, bounds, self.shadow)
+                             if cull and len(kept) > _FEW_SPHERES else None)
 
 
 def _compile_sphere(sphere, eye_point, color, light):
-    """Return the tuple of floats the fast renderer uses for sphere:
-    centre, radius**2, f = eye - centre, f.f - radius**2, the ambient
-    term, the colour, the diffuse fraction, the light colour times the
-    specular fraction and 1/roughness (None: no highlight)."""
+    """Return the two tuples the fast renderer uses for sphere.
+
+    For primary rays: f = eye - centre, radius**2, f.f - radius**2 and the
+    shading tuple: centre, the ambient term, the colour, the diffuse
+    fraction, the light colour times the specular fraction and 1/roughness
+    (None: no highlight). For shadow rays: the centre and radius**2."""
     center, finish, surface = sphere.center, sphere.finish, sphere.color
     radius_squared = sphere.radius * sphere.radius
     fx = eye_point.x - center.x
     fy = eye_point.y - center.y
     fz = eye_point.z - center.z
     has_highlight = finish.roughness > 0.0 and finish.specular != 0.0
-    return (center.x, center.y, center.z, radius_squared, fx, fy, fz,
-            (fx * fx + fy * fy + fz * fz) - radius_squared,
-            surface.r * finish.ambient * color.r,
-            surface.g * finish.ambient * color.g,
-            surface.b * finish.ambient * color.b,
-            surface.r, surface.g, surface.b, finish.diffuse,
-            light.color.r * finish.specular, light.color.g * finish.specular,
-            light.color.b * finish.specular,
-            1.0 / finish.roughness if has_highlight else None)
+    shading = (center.x, center.y, center.z,
+               surface.r * finish.ambient * color.r,
+               surface.g * finish.ambient * color.g,
+               surface.b * finish.ambient * color.b,
+               surface.r, surface.g, surface.b, finish.diffuse,
+               light.color.r * finish.specular,
+               light.color.g * finish.specular,
+               light.color.b * finish.specular,
+               1.0 / finish.roughness if has_highlight else None)
+    return ((fx, fy, fz, radius_squared,
+             (fx * fx + fy * fy + fz * fz) - radius_squared, shading),
+            (center.x, center.y, center.z, radius_squared))
 
 
-def _nearest_t(fx, fy, fz, dx, dy, dz, a, radius_squared, c):
-    """Return what collisions.sphere_intersection_t returns for the ray
-    with direction (dx, dy, dz), a = its squared length (a > 0), from a
-    point at f from the centre, c = f.f - radius**2 (radius**2 > 0)."""
-    b = fx * dx + fy * dy + fz * dz
-    k = b / a
-    lx = fx - dx * k
-    ly = fy - dy * k
-    lz = fz - dz * k
-    discriminant = radius_squared - (lx * lx + ly * ly + lz * lz)
-    if discriminant < 0.0:
-        return None
-    root = sqrt(a * discriminant)
-    q = -(b + root) if b >= 0.0 else root - b
-    if q == 0.0:
-        return 0.0
-    near, far = c / q, q / a
-    if far < near:
-        near, far = far, near
-    if near >= 0.0:
-        return near
-    if far >= 0.0:
-        return far
-    return None
+def fast_rows(plan, start, stop):
+    """Yield the rows start..stop-1 of the image as lists of (r, g, b),
+    equal to those of teaching_rows.
+
+    This mirrors cast_ray with sphere_intersection_t, nearest_intersection
+    and specular_highlight written out inline (a function call costs as much
+    as the arithmetic it would save); each block names the function it
+    mirrors, and vector_math's length and normalize are called only where a
+    squared length leaves the range of their fast branch."""
+    ex, ey, ez = plan.eye
+    dz = 0.0 - ez
+    dz_dz = dz * dz
+    lx, ly, lz = plan.light
+    light_r, light_g, light_b = plan.light_color
+    white = BACKGROUND
+    dxs = [x - ex for x in plan.xs]
+    dx_dxs = [dx * dx for dx in dxs]
+    for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop)):
+        dy = plan.ys[j] - ey
+        dy_dy = dy * dy
+        row = []
+        append = row.append
+        for dx, dx_dx, candidates in zip(dxs, dx_dxs, pixels):
+            if candidates is None:
+                append(white)
+                continue
+            a = dx_dx + dy_dy + dz_dz
+            if not a > 0.0:
+                append(white)
+                continue
+            # nearest_intersection over sphere_intersection_t
+            hit = None
+            for fx, fy, fz, radius_squared, c, s in candidates:
+                b = fx * dx + fy * dy + fz * dz
+                k = b / a
+                qx, qy, qz = fx - dx * k, fy - dy * k, fz - dz * k
+                discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
+                if discriminant < 0.0:
+                    continue
+                root = sqrt(a * discriminant)
+                q = -(b + root) if b >= 0.0 else root - b
+                if q == 0.0:
+                    t = 0.0
+                else:
+                    near, far = c / q, q / a
+                    if far < near:
+                        near, far = far, near
+                    if near >= 0.0:
+                        t = near
+                    elif far >= 0.0:
+                        t = far
+                    else:
+                        continue
+                px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
+                if hit is None:
+                    # The first hit needs no distance unless another follows.
+                    hit, hit_distance = s, None
+                    hx, hy, hz = px, py, pz
+                    continue
+                if hit_distance is None:
+                    hit_distance = _distance(hx - ex, hy - ey, hz - ez)
+                distance = _distance(px - ex, py - ey, pz - ez)
+                if distance < hit_distance:
+                    hit, hit_distance = s, distance
+                    hx, hy, hz = px, py, pz
+            if hit is None:
+                append(white)
+                continue
+            (cx, cy, cz, r, g, b, surface_r, surface_g, surface_b, diffuse,
+             specular_r, specular_g, specular_b, exponent) = hit
+            # sphere_normal_at_point, then p_e
+            nx, ny, nz = hx - cx, hy - cy, hz - cz
+            square = nx * nx + ny * ny + nz * nz
+            if _SAFE_SQUARE <= square < inf:
+                inverse = 1.0 / sqrt(square)
+                nx, ny, nz = nx * inverse, ny * inverse, nz * inverse
+            else:
+                nx, ny, nz = _unit(nx, ny, nz)
+            pex = hx + nx * SURFACE_OFFSET
+            pey = hy + ny * SURFACE_OFFSET
+            pez = hz + nz * SURFACE_OFFSET
+            # L_dir and the distance to the light
+            tx, ty, tz = lx - pex, ly - pey, lz - pez
+            square = tx * tx + ty * ty + tz * tz
+            if _SAFE_SQUARE <= square < inf:
+                light_distance = sqrt(square)
+                inverse = 1.0 / light_distance
+                ux, uy, uz = tx * inverse, ty * inverse, tz * inverse
+            else:
+                light_distance = length_vector(Vector(tx, ty, tz))
+                ux, uy, uz = _unit(tx, ty, tz)
+            l_dot_n = nx * ux + ny * uy + nz * uz
+            if l_dot_n > 0.0 and not _blocked(plan, pex, pey, pez, ux, uy, uz,
+                                              light_distance):
+                r += l_dot_n * light_r * surface_r * diffuse
+                g += l_dot_n * light_g * surface_g * diffuse
+                b += l_dot_n * light_b * surface_b * diffuse
+                if exponent is not None:
+                    # specular_highlight
+                    twice = 2 * l_dot_n
+                    vx, vy, vz = pex - ex, pey - ey, pez - ez
+                    square = vx * vx + vy * vy + vz * vz
+                    if _SAFE_SQUARE <= square < inf:
+                        inverse = 1.0 / sqrt(square)
+                        vx, vy, vz = vx * inverse, vy * inverse, vz * inverse
+                    else:
+                        vx, vy, vz = _unit(vx, vy, vz)
+                    intensity = ((ux - nx * twice) * vx + (uy - ny * twice) * vy
+                                 + (uz - nz * twice) * vz)
+                    if intensity > 0.0:
+                        highlight = (1.0 if intensity >= 1.0
+                                     else intensity ** exponent)
+                        r += specular_r * highlight
+                        g += specular_g * highlight
+                        b += specular_b * highlight
+            append((r, g, b))
+        yield row
 
 
-def _length(x, y, z):
+def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):
+    """Return what in_shadow returns for p_e = (px, py, pz), the unit
+    L_dir = (ux, uy, uz) and the distance to the light, with
+    sphere_intersection_t written out inline, trying only the spheres the
+    light buffer names."""
+    a = ux * ux + uy * uy + uz * uz
+    if not a > 0.0:
+        return False
+    groups = (None if plan.light_buffer is None
+              else plan.light_buffer.candidates(px, py, pz))
+    for group in groups or (plan.shadow,):
+        for cx, cy, cz, radius_squared in group:
+            fx, fy, fz = px - cx, py - cy, pz - cz
+            b = fx * ux + fy * uy + fz * uz
+            k = b / a
+            qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
+            discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
+            if discriminant < 0.0:
+                continue
+            root = sqrt(a * discriminant)
+            q = -(b + root) if b >= 0.0 else root - b
+            if q == 0.0:
+                t = 0.0
+            else:
+                c = (fx * fx + fy * fy + fz * fz) - radius_squared
+                near, far = c / q, q / a
+                if far < near:
+                    near, far = far, near
+                if near >= 0.0:
+                    t = near
+                elif far >= 0.0:
+                    t = far
+                else:
+                    continue
+            if _distance((px + ux * t) - px, (py + uy * t) - py,
+                         (pz + uz * t) - pz) < light_distance:
+                return True
+    return False
+
+
+def _distance(x, y, z):
     """Return vector_math.length_vector of (x, y, z)."""
     square = x * x + y * y + z * z
     if _SAFE_SQUARE <= square < inf:
@@ -242,103 +394,8 @@ def _length(x, y, z):
 
 def _unit(x, y, z):
     """Return vector_math.normalize_vector of (x, y, z) as a tuple."""
-    square = x * x + y * y + z * z
-    if _SAFE_SQUARE <= square < inf:
-        inverse = 1.0 / sqrt(square)
-        return x * inverse, y * inverse, z * inverse
     unit = normalize_vector(Vector(x, y, z))
     return unit.x, unit.y, unit.z
-
-
-def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):
-    """Return what cast.in_shadow returns for p_e = (px, py, pz) and
-    l_dir = (ux, uy, uz): whether a sphere lies on the way to the light."""
-    a = ux * ux + uy * uy + uz * uz
-    if not a > 0.0:
-        return False
-    candidates = (None if plan.light_buffer is None
-                  else plan.light_buffer.candidates(px, py, pz))
-    groups = (range(len(plan.spheres)),) if candidates is None else candidates
-    spheres = plan.spheres
-    for group in groups:
-        for index in group:
-            s = spheres[index]
-            fx, fy, fz = px - s[0], py - s[1], pz - s[2]
-            t = _nearest_t(fx, fy, fz, ux, uy, uz, a, s[3],
-                           (fx * fx + fy * fy + fz * fz) - s[3])
-            if t is not None and _length((px + ux * t) - px, (py + uy * t) - py,
-                                         (pz + uz * t) - pz) < light_distance:
-                return True
-    return False
-
-
-def _shade(plan, s, px, py, pz):
-    """Return what cast_ray returns, as (r, g, b), for the primary hit at
-    the point (px, py, pz) on the compiled sphere s."""
-    r, g, b = s[8], s[9], s[10]
-    nx, ny, nz = _unit(px - s[0], py - s[1], pz - s[2])
-    pex = px + nx * SURFACE_OFFSET
-    pey = py + ny * SURFACE_OFFSET
-    pez = pz + nz * SURFACE_OFFSET
-    lx, ly, lz = plan.light
-    tx, ty, tz = lx - pex, ly - pey, lz - pez
-    ux, uy, uz = _unit(tx, ty, tz)
-    l_dot_n = nx * ux + ny * uy + nz * uz
-    if not l_dot_n > 0.0:
-        return r, g, b
-    if _blocked(plan, pex, pey, pez, ux, uy, uz, _length(tx, ty, tz)):
-        return r, g, b
-    light_r, light_g, light_b = plan.light_color
-    r += l_dot_n * light_r * s[11] * s[14]
-    g += l_dot_n * light_g * s[12] * s[14]
-    b += l_dot_n * light_b * s[13] * s[14]
-    exponent = s[18]
-    if exponent is None:
-        return r, g, b
-    twice = 2 * l_dot_n
-    ex, ey, ez = plan.eye
-    vx, vy, vz = _unit(pex - ex, pey - ey, pez - ez)
-    intensity = ((ux - nx * twice) * vx + (uy - ny * twice) * vy
-                 + (uz - nz * twice) * vz)
-    if not intensity > 0.0:
-        return r, g, b
-    highlight = 1.0 if intensity >= 1.0 else intensity ** exponent
-    return (r + s[15] * highlight, g + s[16] * highlight,
-            b + s[17] * highlight)
-
-
-def fast_rows(plan, start, stop):
-    """Yield the rows start..stop-1 of the image as lists of (r, g, b),
-    equal to those of teaching_rows."""
-    ex, ey, ez = plan.eye
-    dz = 0.0 - ez
-    spheres = plan.spheres
-    white = BACKGROUND
-    xs = plan.xs
-    for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop)):
-        dy = plan.ys[j] - ey
-        row = []
-        for i, candidates in enumerate(pixels):
-            if candidates is None:
-                row.append(white)
-                continue
-            dx = xs[i] - ex
-            a = dx * dx + dy * dy + dz * dz
-            if not a > 0.0:
-                row.append(white)
-                continue
-            best, best_distance = None, None
-            for index in candidates:
-                s = spheres[index]
-                t = _nearest_t(s[4], s[5], s[6], dx, dy, dz, a, s[3], s[7])
-                if t is None:
-                    continue
-                px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
-                distance = _length(px - ex, py - ey, pz - ez)
-                if best is None or distance < best_distance:
-                    best, best_distance = (s, px, py, pz), distance
-            row.append(white if best is None else _shade(plan, *best))
-        yield row
 
 
 # ---------------------------------------------------------------- all rays

@@ -119,11 +119,13 @@ class ScreenBins:
     extent in the xz and yz planes; a sphere no primary ray can reach gets
     none."""
 
-    def __init__(self, eye, xs, ys, spheres, cull=True):
+    def __init__(self, eye, xs, ys, spheres, items=None, cull=True):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
-        and spheres, a list of (x, y, z, radius) tuples; cull=False puts
+        and spheres, a list of (x, y, z, radius) tuples; the pixels list
+        items[index] for each sphere (by default its index); cull=False puts
         every sphere in every pixel."""
         self.width = len(xs)
+        self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
         depth = 0.0 - ez  # the z component of every primary ray
         self.boxes = []
@@ -146,18 +148,20 @@ class ScreenBins:
 
     def rows(self, start, stop):
         """Yield, for each row from start to stop, a list holding for each
-        pixel None or the indices (in scene order) of the spheres its ray
-        may meet."""
-        active = [box for box in self.boxes if box[3] < stop and box[4] >= start]
+        pixel None or the items of the spheres its ray may meet, in scene
+        order."""
+        active = [(self.items[index], i0, i1, j0, j1)
+                  for index, i0, i1, j0, j1 in self.boxes
+                  if j0 < stop and j1 >= start]
         for j in range(start, stop):
             pixels = [None] * self.width
-            for index, i0, i1, j0, j1 in active:
+            for item, i0, i1, j0, j1 in active:
                 if j0 <= j <= j1:
                     for i in range(i0, i1 + 1):
                         if pixels[i] is None:
-                            pixels[i] = [index]
+                            pixels[i] = [item]
                         else:
-                            pixels[i].append(index)
+                            pixels[i].append(item)
             yield pixels
 
 
@@ -185,10 +189,12 @@ class LightBuffer:
     light, on a grid over the plane one unit along the axis from the light
     to the scene. Key: u, v are coordinates on that plane."""
 
-    def __init__(self, light, spheres):
+    def __init__(self, light, spheres, items=None):
         """Build the buffer for light (x, y, z) and spheres, a list of
-        (x, y, z, radius) tuples."""
+        (x, y, z, radius) tuples; it names items[index] for each sphere (by
+        default its index)."""
         self.light = light
+        items = list(range(len(spheres))) if items is None else items
         self.always = []
         self.cells = {}
         lx, ly, lz = light
@@ -207,9 +213,9 @@ class LightBuffer:
             if u_range is None or v_range is None:
                 continue  # wholly behind the light: it blocks nothing ahead
             if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
-                self.always.append(index)
+                self.always.append(items[index])
             else:
-                boxes.append((index, u_range, v_range))
+                boxes.append((items[index], u_range, v_range))
         self._grid(boxes)
 
     def coordinates(self, x, y, z):
@@ -230,16 +236,15 @@ class LightBuffer:
                      max(b[2][1] for b in boxes) - v0)
         side = max(1, min(512, int(math.sqrt(len(boxes)) * 2)))
         self.origin, self.cell_size = (u0, v0), (extent / side) or 1.0
-        for index, (ul, uh), (vl, vh) in boxes:
+        for item, (ul, uh), (vl, vh) in boxes:
             i0, i1 = self._cell(ul, u0), self._cell(uh, u0)
             j0, j1 = self._cell(vl, v0), self._cell(vh, v0)
             if (i1 - i0 + 1) * (j1 - j0 + 1) > side * side // 4 + 4:
-                self.always.append(index)
+                self.always.append(item)
                 continue
             for i in range(i0, i1 + 1):
                 for j in range(j0, j1 + 1):
-                    self.cells.setdefault((i, j), []).append(index)
-        self.always.sort()
+                    self.cells.setdefault((i, j), []).append(item)
 
     def _cell(self, value, start):
         """Return the grid index of a coordinate."""
