@@ -9,7 +9,6 @@ L_dir the unit vector from p_e to the light, V_dir the unit vector from the
 eye to p_e. Colours are floats; they become 0..255 only in the image writer.
 """
 
-import multiprocessing
 import os
 import signal
 import sys
@@ -170,6 +169,11 @@ def teaching_rows(min_x, max_x, min_y, max_y, width, height, eye_point,
 _SAFE_SQUARE = 2.2250738585072014e-308  # as in vector_math
 
 _FEW_SPHERES = 4
+
+# Far above the smallest normal float (2.2e-308): quotients of numbers this
+# far apart cannot round to zero.
+_TINY = 1e-300
+_HUGE = 1e300
 
 
 class ScenePlan:
@@ -358,6 +362,14 @@ def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):
         for cx, cy, cz, radius_squared in group:
             fx, fy, fz = px - cx, py - cy, pz - cz
             b = fx * ux + fy * uy + fz * uz
+            c = (fx * fx + fy * fy + fz * fz) - radius_squared
+            if (0.0 < b < _HUGE and c > 0.0 and radius_squared < _HUGE
+                    and b > _TINY * a and c > _TINY * (b + a + radius_squared)):
+                # From outside, heading away from the centre: both roots are
+                # negative, and since b <= |q| <= b + sqrt(a r**2) <=
+                # b + a + r**2 (a is about 1), neither c/q nor q/a can round
+                # to zero nor q overflow. As computed, no hit.
+                continue
             k = b / a
             qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
             discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
@@ -368,7 +380,6 @@ def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):
             if q == 0.0:
                 t = 0.0
             else:
-                c = (fx * fx + fy * fy + fz * fz) - radius_squared
                 near, far = c / q, q / a
                 if far < near:
                     near, far = far, near
@@ -430,20 +441,29 @@ def cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye_point,
 
 def image_text(plan, jobs=None):
     """Yield the P3 text of the plan's pixels (no header), in order, in
-    blocks of rows, rendered by jobs processes (None: one per core)."""
+    blocks of rows, rendered by jobs processes (None: one per core).
+
+    This process renders every jobs-th block itself while jobs - 1 workers
+    render the others, so that no core waits."""
     rows_per_chunk = max(1, _CHUNK_PIXELS // max(1, plan.width))
     chunks = [(start, min(start + rows_per_chunk, plan.height))
               for start in range(0, plan.height, rows_per_chunk)]
-    jobs = available_cores() if jobs is None else jobs
-    if jobs <= 1 or len(chunks) < 2:
+    jobs = min(available_cores() if jobs is None else jobs, len(chunks))
+    if jobs <= 1:
         for start, stop in chunks:
             yield _chunk_text(plan, start, stop)
         return
+    import multiprocessing  # only here: it costs an import on every run
     method = 'fork' if 'fork' in multiprocessing.get_all_start_methods() else None
     context = multiprocessing.get_context(method)
-    with context.Pool(min(jobs, len(chunks)), initializer=_start_worker,
+    mine = set(range(0, len(chunks), jobs))
+    theirs = [chunk for number, chunk in enumerate(chunks) if number not in mine]
+    with context.Pool(jobs - 1, initializer=_start_worker,
                       initargs=(plan,)) as pool:
-        yield from pool.imap(_worker_chunk_text, chunks)
+        results = pool.imap(_worker_chunk_text, theirs)
+        for number, (start, stop) in enumerate(chunks):
+            yield (_chunk_text(plan, start, stop) if number in mine
+                   else next(results))
 
 
 def available_cores():

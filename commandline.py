@@ -26,44 +26,12 @@ DEFAULT_EYE = (0.0, 0.0, -14.0)
 DEFAULT_VIEW = (-10.0, 10.0, -7.5, 7.5, 512, 384)
 DEFAULT_LIGHT = (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)
 DEFAULT_AMBIENT = (1.0, 1.0, 1.0)
-
-# Each flag: the Settings attribute it sets and its defaults (whose count is
-# the number of values it takes).
-FLAGS = {
-    '-eye': ('eye', DEFAULT_EYE),
-    '-view': ('view', DEFAULT_VIEW),
-    '-light': ('light', DEFAULT_LIGHT),
-    '-ambient': ('ambient', DEFAULT_AMBIENT),
-}
+DEFAULT_OUTPUT = 'image.ppm'
 
 # A number as people write one in a scene file or on a command line: digits
 # with an optional point and exponent. Python's float() also takes "nan",
 # "inf", "1_000" and non-ASCII digits, none of which belong here.
 _NUMBER = re.compile(r'[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?')
-
-# Where the view's width and height sit among its six values.
-_SIZE_POSITIONS = (4, 5)
-
-
-class UsageError(ValueError):
-    """The command line names no scene file."""
-
-
-class Settings:
-    """What the command line asks for: the scene file name, the eye (x, y, z),
-    the view (min_x, max_x, min_y, max_y, width, height), the light
-    (x, y, z, r, g, b), the ambient colour (r, g, b), and the warnings
-    about words that were ignored or values that took their defaults."""
-
-    __slots__ = ('filename', 'eye', 'view', 'light', 'ambient', 'warnings')
-
-    def __init__(self, filename):
-        self.filename = filename
-        self.eye = DEFAULT_EYE
-        self.view = DEFAULT_VIEW
-        self.light = DEFAULT_LIGHT
-        self.ambient = DEFAULT_AMBIENT
-        self.warnings = []
 
 
 def parse_number(text):
@@ -84,17 +52,54 @@ def parse_size(text):
     return int(value)
 
 
+def parse_name(text):
+    """Return text as a file name, or None for an empty one."""
+    return text or None
+
+
+# Each flag: the Settings attribute it sets, its defaults, and the parser
+# of each of its values (their count is the number of values it takes). A
+# flag of one value sets the value itself, not a tuple; one of none sets True.
+FLAGS = {
+    '-eye': ('eye', DEFAULT_EYE, (parse_number,) * 3),
+    '-view': ('view', DEFAULT_VIEW, (parse_number,) * 4 + (parse_size,) * 2),
+    '-light': ('light', DEFAULT_LIGHT, (parse_number,) * 6),
+    '-ambient': ('ambient', DEFAULT_AMBIENT, (parse_number,) * 3),
+    '-j': ('jobs', (None,), (parse_size,)),
+}
+
+
+class UsageError(ValueError):
+    """The command line names no scene file."""
+
+
+class Settings:
+    """What the command line asks for: the scene file name, the eye (x, y, z),
+    the view (min_x, max_x, min_y, max_y, width, height), the light
+    (x, y, z, r, g, b), the ambient colour (r, g, b), and the warnings
+    about words that were ignored or values that took their defaults."""
+
+    __slots__ = ('filename', 'eye', 'view', 'light', 'ambient', 'jobs',
+                 'warnings')
+
+    def __init__(self, filename):
+        self.filename = filename
+        self.eye = DEFAULT_EYE
+        self.view = DEFAULT_VIEW
+        self.light = DEFAULT_LIGHT
+        self.ambient = DEFAULT_AMBIENT
+        self.jobs = None
+        self.warnings = []
+
+
 def flag_values(flag, words):
     """Return the values of flag read from words (the words after it), each
     missing or bad one replaced by its default, and the warnings."""
-    name, defaults = FLAGS[flag]
+    _, defaults, parsers = FLAGS[flag]
     values, warnings = [], []
-    for position, default in enumerate(defaults):
+    for position, (default, parse) in enumerate(zip(defaults, parsers)):
         word = words[position] if position < len(words) else None
-        if flag == '-view' and position in _SIZE_POSITIONS:
-            value = None if word is None else parse_size(word)
-        else:
-            value = None if word is None else parse_number(word)
+        value = None if word is None else parse(word)
         if value is None:
             if word is not None:
                 warnings.append('%s: %r is not a usable value, using %r'
@@ -117,13 +122,13 @@ def parse_arguments(argv):
         if word not in FLAGS:
             settings.warnings.append('ignoring unknown argument %r' % word)
             continue
-        count = len(FLAGS[word][1])
+        name, defaults, _ = FLAGS[word]
         words = []
-        while (index < len(argv) and len(words) < count
+        while (index < len(argv) and len(words) < len(defaults)
                and argv[index] not in FLAGS):
             words.append(argv[index])
             index += 1
         values, warnings = flag_values(word, words)
-        setattr(settings, FLAGS[word][0], values)
+        setattr(settings, name, values[0] if len(values) == 1 else values)
         settings.warnings.extend(warnings)
     return settings

@@ -94,7 +94,7 @@ def render(settings, spheres, stream):
     ambient = Color(*settings.ambient)
     min_x, max_x, min_y, max_y, width, height = settings.view
     cast.cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye,
-                       spheres, ambient, light, stream)
+                       spheres, ambient, light, stream, jobs=settings.jobs)
 
 
 def main(argv=None):
