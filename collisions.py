@@ -99,11 +99,22 @@ def slope_range(u, v, radius):
     centre (u, v) and this radius, widened by a small margin; either end may
     be infinite; None when no such ray meets it. An origin inside or on the
     circle gives (-inf, inf)."""
+    radius = abs(radius)
+    if v > radius * 2.0:
+        # Wholly in front: the slopes s of the two tangents solve
+        # (u - s v)**2 = r**2 (1 + s**2), a quadratic with no angles to take.
+        # Its rounding error is far below the margin, which grows with the
+        # slope as the angle's derivative 1 + s**2 does.
+        depth = v * v - radius * radius
+        spread = radius * math.sqrt(u * u + depth)
+        low, high = (u * v - spread) / depth, (u * v + spread) / depth
+        return (low - _MARGIN * (1.0 + low * low),
+                high + _MARGIN * (1.0 + high * high))
     distance = math.hypot(u, v)
-    if not distance > abs(radius) * (1.0 + _MARGIN):
+    if not distance > radius * (1.0 + _MARGIN):
         return -math.inf, math.inf
     centre = math.atan2(u, v)
-    spread = math.asin(abs(radius) / distance) + _MARGIN
+    spread = math.asin(radius / distance) + _MARGIN
     low, high = centre - spread, centre + spread
     if low >= math.pi / 2 or high <= -math.pi / 2:
         return None
@@ -196,7 +207,6 @@ class LightBuffer:
         self.light = light
         items = list(range(len(spheres))) if items is None else items
         self.always = []
-        self.cells = {}
         lx, ly, lz = light
         if not spheres:
             self.axis = None
@@ -205,17 +215,19 @@ class LightBuffer:
         sy = sum(s[1] for s in spheres) / len(spheres) - ly
         sz = sum(s[2] for s in spheres) / len(spheres) - lz
         self.axis = _orthonormal_basis(sx, sy, sz)
+        (e1x, e1y, e1z), (e2x, e2y, e2z), (ax, ay, az) = self.axis
         boxes = []
-        for index, (x, y, z, radius) in enumerate(spheres):
-            u, v, w = self.coordinates(x - lx, y - ly, z - lz)
-            u_range = slope_range(u, w, radius)
-            v_range = slope_range(v, w, radius)
+        for item, (x, y, z, radius) in zip(items, spheres):
+            x, y, z = x - lx, y - ly, z - lz
+            w = x * ax + y * ay + z * az
+            u_range = slope_range(x * e1x + y * e1y + z * e1z, w, radius)
+            v_range = slope_range(x * e2x + y * e2y + z * e2z, w, radius)
             if u_range is None or v_range is None:
                 continue  # wholly behind the light: it blocks nothing ahead
             if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
-                self.always.append(items[index])
+                self.always.append(item)
             else:
-                boxes.append((items[index], u_range, v_range))
+                boxes.append((item, u_range, v_range))
         self._grid(boxes)
 
     def coordinates(self, x, y, z):
@@ -226,32 +238,37 @@ class LightBuffer:
                 x * a[0] + y * a[1] + z * a[2])
 
     def _grid(self, boxes):
-        """Spread the boxes over a grid of about one cell per box."""
+        """Spread the boxes over a square grid of about four cells per box,
+        kept as one flat list of (side + 1) ** 2 cells (None when empty)."""
+        self.origin, self.cell_size, self.side = (0.0, 0.0), 1.0, 0
+        self.cells = [None]
         if not boxes:
-            self.origin, self.cell_size = (0.0, 0.0), 1.0
             return
         u0 = min(b[1][0] for b in boxes)
         v0 = min(b[2][0] for b in boxes)
         extent = max(max(b[1][1] for b in boxes) - u0,
                      max(b[2][1] for b in boxes) - v0)
         side = max(1, min(512, int(math.sqrt(len(boxes)) * 2)))
-        self.origin, self.cell_size = (u0, v0), (extent / side) or 1.0
+        size = (extent / side) or 1.0
+        self.origin, self.cell_size, self.side = (u0, v0), size, side + 1
+        cells = self.cells = [None] * (side + 1) ** 2
+        crowded = side * side // 4 + 4
+        floor = math.floor
         for item, (ul, uh), (vl, vh) in boxes:
-            i0, i1 = self._cell(ul, u0), self._cell(uh, u0)
-            j0, j1 = self._cell(vl, v0), self._cell(vh, v0)
-            if (i1 - i0 + 1) * (j1 - j0 + 1) > side * side // 4 + 4:
+            i0, i1 = floor((ul - u0) / size), min(side, floor((uh - u0) / size))
+            j0, j1 = floor((vl - v0) / size), min(side, floor((vh - v0) / size))
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > crowded:
                 self.always.append(item)
                 continue
             for i in range(i0, i1 + 1):
-                for j in range(j0, j1 + 1):
-                    self.cells.setdefault((i, j), []).append(item)
-
-    def _cell(self, value, start):
-        """Return the grid index of a coordinate."""
-        return math.floor((value - start) / self.cell_size)
+                for cell in range(i * (side + 1) + j0, i * (side + 1) + j1 + 1):
+                    if cells[cell] is None:
+                        cells[cell] = [item]
+                    else:
+                        cells[cell].append(item)
 
     def candidates(self, x, y, z):
-        """Return two lists whose indices name the spheres that may block
+        """Return two lists that together name the spheres that may block
         the way from the point (x, y, z) to the light, or None when every
         sphere may."""
         if self.axis is None:
@@ -260,9 +277,11 @@ class LightBuffer:
         u, v, w = self.coordinates(x - lx, y - ly, z - lz)
         if not w > 0.0:
             return None
-        key = (self._cell(u / w, self.origin[0]),
-               self._cell(v / w, self.origin[1]))
-        return self.cells.get(key, ()), self.always
+        i = math.floor((u / w - self.origin[0]) / self.cell_size)
+        j = math.floor((v / w - self.origin[1]) / self.cell_size)
+        if 0 <= i < self.side and 0 <= j < self.side:
+            return self.cells[i * self.side + j] or (), self.always
+        return (), self.always
 
 
 def _orthonormal_basis(x, y, z):

@@ -12,7 +12,9 @@ exactly eleven finite numbers is reported and skipped.
 Exit codes: 0 image written, 1 error (nothing written), 2 usage.
 """
 
+import math
 import os
+import re
 import sys
 
 import cast
@@ -24,6 +26,12 @@ OUTPUT_NAME = 'image.ppm'
 # The eleven numbers of a sphere line, in order.
 SPHERE_FIELDS = 11
 
+# Only these characters can make up a line of decimal numbers. Within them
+# float() accepts just the plain decimal notation commandline.parse_number
+# takes (no "nan", "inf", "1_000" or other digits), and checking the line at
+# once is much faster than matching each word.
+_NUMBER_CHARACTERS = re.compile(r'[0-9eE+\-. \t\r\n\f\v]*')
+
 
 class RayCasterError(Exception):
     """A problem that stops the program with a one-line message."""
@@ -33,10 +41,13 @@ def sphere_from_line(line):
     """Return the Sphere a scene line describes, or None when the line is
     not exactly eleven finite numbers."""
     words = line.split()
-    if len(words) != SPHERE_FIELDS:
+    if len(words) != SPHERE_FIELDS or _NUMBER_CHARACTERS.fullmatch(line) is None:
         return None
-    numbers = [commandline.parse_number(word) for word in words]
-    if None in numbers:
+    try:
+        numbers = [float(word) for word in words]
+    except ValueError:  # such as "1e", "+-1" or "."
+        return None
+    if not all(map(math.isfinite, numbers)):  # 1e400 overflows to inf
         return None
     x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = numbers
     return Sphere(Point(x, y, z), radius, Color(r, g, b),

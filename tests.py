@@ -667,6 +667,16 @@ class TestCommandline(unittest.TestCase):
                 self.assertEqual(view[4:], expected)
                 self.assertIsInstance(view[4], int)
 
+    def test_jobs(self):
+        # Each row: the words after -j and the number of processes (None:
+        # one per core).
+        rows = [('2', 2), ('1', 1), ('0', None), ('-3', None), ('two', None),
+                ('', None)]
+        for words, expected in rows:
+            with self.subTest(words=words):
+                self.assertEqual(self.parse('s.in -j ' + words).jobs, expected)
+        self.assertIsNone(self.parse('s.in').jobs)
+
     def test_unknown_word_is_ignored_with_a_warning(self):
         settings = self.parse('s.in -fish 3 -eye 1 2 3')
         self.assertEqual(settings.eye, (1.0, 2.0, 3.0))

@@ -1,0 +1,170 @@
+"""Benchmark: how fast the ray caster renders, measured in one run.
+
+    python samples/bench.py            # everything (about two minutes)
+    python samples/bench.py --quick    # one repetition, no 4096x3072 run
+
+Prints three Markdown tables:
+1. whole processes at the default 512x384: `python ray_caster.py SCENE` for
+   the course scenes, and the teaching path (cast_all_rays on cast_ray) on
+   sphere.in in a process of its own, with the ratio between them;
+2. growth: generated scenes of 1,000 to 100,000 small random spheres in
+   front of the eye (radius shrinking as 1/sqrt(n), so that they cover about
+   the same share of the picture), with parsing the file, building the plan
+   (compiling the spheres, screen bins, light buffer: linear in the spheres)
+   and casting the rays timed apart;
+3. peak memory of a 4096x3072 render of sphere.in.
+Each time is the median of the repetitions. Nothing here is asserted: the
+numbers are for reading (README keeps a copy with the machine named).
+"""
+
+import os
+import platform
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SAMPLES = os.path.join(ROOT, 'samples')
+sys.path.insert(0, ROOT)
+
+import ray_caster  # noqa: E402  (after the path is set)
+from cast import ScenePlan, image_text  # noqa: E402
+from data import Color, Light, Point  # noqa: E402
+
+COURSE_SCENES = ('sphere.in', 'bunny_small.in', 'bunny_large.in', 'dragon.in')
+PIXELS = 512 * 384
+
+# The teaching path in a process of its own, as the fast one runs.
+TEACHING = '''
+import sys
+sys.path.insert(0, %r)
+import cast, ray_caster
+from data import Color, Light, Point
+spheres = ray_caster.load_scene(sys.argv[1], print)
+with open('image.ppm', 'w') as out:
+    cast.cast_all_rays(-10.0, 10.0, -7.5, 7.5, 512, 384, Point(0.0, 0.0, -14.0),
+                       spheres, Color(1.0, 1.0, 1.0),
+                       Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)),
+                       out, teaching=True)
+''' % ROOT
+
+
+def timed_run(argv, directory):
+    """Run argv in directory; return its wall-clock seconds."""
+    start = time.perf_counter()
+    subprocess.run(argv, cwd=directory, check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def median_run(argv, directory, repeat):
+    """Return the median seconds of repeat runs of argv."""
+    return statistics.median(timed_run(argv, directory) for _ in range(repeat))
+
+
+def whole_process_table(directory, repeat):
+    """Print the course scenes' whole-process times and the teaching ratio."""
+    print('| scene | spheres | pixels | seconds | pixels/s | teaching path / this |')
+    print('|---|---|---|---|---|---|')
+    teaching = median_run([sys.executable, '-c', TEACHING,
+                           os.path.join(SAMPLES, 'sphere.in')], directory, 1)
+    for name in COURSE_SCENES:
+        scene = os.path.join(SAMPLES, name)
+        seconds = median_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
+                              scene], directory, repeat)
+        spheres = len(ray_caster.load_scene(scene, print))
+        ratio = '%.1fx' % (teaching / seconds) if name == 'sphere.in' else ''
+        print('| %s | %d | %d | %.2f | %.0f | %s |'
+              % (name, spheres, PIXELS, seconds, PIXELS / seconds, ratio))
+    print('| sphere.in, teaching path | 2 | %d | %.2f | %.0f | 1.0x |'
+          % (PIXELS, teaching, PIXELS / teaching))
+
+
+def random_scene(path, count, seed=101):
+    """Write count small random spheres in front of the eye to path."""
+    rng = random.Random(seed)
+    radius = 5.0 / count ** 0.5
+    with open(path, 'w') as scene:
+        for _ in range(count):
+            scene.write('%.5f %.5f %.5f %.5f %.3f %.3f %.3f 0.2 0.4 0.5 0.05\n'
+                        % (rng.uniform(-10, 10), rng.uniform(-7.5, 7.5),
+                           rng.uniform(0, 20), radius, rng.random(),
+                           rng.random(), rng.random()))
+
+
+def build_and_cast_seconds(spheres, jobs=None):
+    """Return the seconds to build the plan of spheres at 512x384 (compile
+    the spheres, screen bins, light buffer) and to cast its rays."""
+    start = time.perf_counter()
+    plan = ScenePlan(-10.0, 10.0, -7.5, 7.5, 512, 384, Point(0.0, 0.0, -14.0),
+                     spheres, Color(1.0, 1.0, 1.0),
+                     Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)))
+    built = time.perf_counter()
+    for _ in image_text(plan, jobs):
+        pass
+    return built - start, time.perf_counter() - built
+
+
+def growth_table(directory, repeat):
+    """Print parse, build and cast times for generated scenes of growing
+    size."""
+    print('| spheres | parse seconds | build seconds | cast seconds '
+          '| cast / cast at 1,000 |')
+    print('|---|---|---|---|---|')
+    first = None
+    for count in (1000, 10000, 100000):
+        path = os.path.join(directory, 'random%d.in' % count)
+        random_scene(path, count)
+        start = time.perf_counter()
+        spheres = ray_caster.load_scene(path, print)
+        parse = time.perf_counter() - start
+        runs = [build_and_cast_seconds(spheres) for _ in range(repeat)]
+        build = statistics.median(run[0] for run in runs)
+        cast = statistics.median(run[1] for run in runs)
+        first = first or cast
+        print('| {:,} | {:.2f} | {:.2f} | {:.2f} | {:.1f}x |'.format(
+            count, parse, build, cast, cast / first))
+
+
+# Runs ray_caster.py and prints the largest peak memory of it and its
+# workers, in kilobytes (Linux reports ru_maxrss in kilobytes).
+MEASURE_MEMORY = '''
+import resource, subprocess, sys
+subprocess.run(sys.argv[1:], check=True)
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+'''
+
+
+def memory_table(directory):
+    """Print the peak memory of a 4096x3072 render of sphere.in."""
+    start = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, '-c', MEASURE_MEMORY, sys.executable,
+         os.path.join(ROOT, 'ray_caster.py'), os.path.join(SAMPLES, 'sphere.in'),
+         '-view', '-10', '10', '-7.5', '7.5', '4096', '3072'],
+        cwd=directory, check=True, stdout=subprocess.PIPE, text=True)
+    seconds = time.perf_counter() - start
+    peak = int(done.stdout.split()[-1]) / 1024
+    print('| render | seconds | peak memory of the largest process |')
+    print('|---|---|---|')
+    print('| sphere.in at 4096x3072 | %.1f | %.0f MB |' % (seconds, peak))
+
+
+def main():
+    quick = '--quick' in sys.argv[1:]
+    repeat = 1 if quick else 3
+    print('Machine: %s, %d cores, Python %s\n'
+          % (platform.machine(), os.cpu_count() or 1, platform.python_version()))
+    with tempfile.TemporaryDirectory() as directory:
+        whole_process_table(directory, repeat)
+        print()
+        growth_table(directory, repeat)
+        if not quick:
+            print()
+            memory_table(directory)
+
+
+if __name__ == '__main__':
+    main()
