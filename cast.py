@@ -17,6 +17,7 @@ from math import inf, sqrt
 from collisions import (LightBuffer, ScreenBins, find_intersection_points,
                         sphere_normal_at_point)
 from data import Color, Point, Ray, Vector
+from utility import like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,
                          vector_from_to)
@@ -41,22 +42,25 @@ def cast_ray(ray, sphere_list, color, light, point):
     sphere, hit_point = hit
     finish = sphere.finish
     normal = sphere_normal_at_point(sphere, hit_point)
-    p_e = translate_point(hit_point, scale_vector(normal, SURFACE_OFFSET))
-    r = sphere.color.r * finish.ambient * color.r
-    g = sphere.color.g * finish.ambient * color.g
-    b = sphere.color.b * finish.ambient * color.b
+    offset = like(SURFACE_OFFSET, normal.x)
+    p_e = translate_point(hit_point, scale_vector(normal, offset))
+    # Each term is a product of factors, as the assignment lists them;
+    # utility.product gives 0 where an overflow meets a zero factor.
+    r = product(sphere.color.r, finish.ambient, color.r)
+    g = product(sphere.color.g, finish.ambient, color.g)
+    b = product(sphere.color.b, finish.ambient, color.b)
     l_dir = normalize_vector(vector_from_to(p_e, light.pt))
     l_dot_n = dot_vector(normal, l_dir)
     if l_dot_n > 0.0 and not in_shadow(p_e, l_dir, light.pt, sphere_list):
-        r += l_dot_n * light.color.r * sphere.color.r * finish.diffuse
-        g += l_dot_n * light.color.g * sphere.color.g * finish.diffuse
-        b += l_dot_n * light.color.b * sphere.color.b * finish.diffuse
+        r += product(l_dot_n, light.color.r, sphere.color.r, finish.diffuse)
+        g += product(l_dot_n, light.color.g, sphere.color.g, finish.diffuse)
+        b += product(l_dot_n, light.color.b, sphere.color.b, finish.diffuse)
         highlight = specular_highlight(l_dir, l_dot_n, normal, point, p_e,
                                        finish.roughness)
         if highlight > 0.0:
-            r += light.color.r * finish.specular * highlight
-            g += light.color.g * finish.specular * highlight
-            b += light.color.b * finish.specular * highlight
+            r += product(light.color.r, finish.specular, highlight)
+            g += product(light.color.g, finish.specular, highlight)
+            b += product(light.color.b, finish.specular, highlight)
     return Color(r, g, b)
 
 
@@ -81,19 +85,19 @@ def in_shadow(p_e, l_dir, light_point, sphere_list):
 
 
 def specular_highlight(l_dir, l_dot_n, normal, eye_point, p_e, roughness):
-    """Return the specular intensity raised to 1/roughness, or 0.0 when the
+    """Return the specular intensity raised to 1/roughness, or 0 when the
     reflected light points away from the eye or roughness is not positive
     (a highlight of no area)."""
     if not roughness > 0.0:
-        return 0.0
+        return 0
     reflection = difference_vector(l_dir, scale_vector(normal, 2 * l_dot_n))
     v_dir = normalize_vector(vector_from_to(eye_point, p_e))
     intensity = dot_vector(reflection, v_dir)
     if not intensity > 0.0:
-        return 0.0
+        return 0
     if intensity >= 1.0:  # rounding past 1 must not overflow a huge power
-        return 1.0
-    return intensity ** (1.0 / roughness)
+        return 1
+    return intensity ** (1 / roughness)
 
 
 # ---------------------------------------------------------------- the image
@@ -150,7 +154,8 @@ def teaching_rows(min_x, max_x, min_y, max_y, width, height, eye_point,
     for y in ys:
         row = []
         for x in xs:
-            ray = Ray(eye_point, vector_from_to(eye_point, Point(x, y, 0.0)))
+            on_view = Point(x, y, like(0.0, x))
+            ray = Ray(eye_point, vector_from_to(eye_point, on_view))
             seen = cast_ray(ray, sphere_list, color, light, eye_point)
             row.append((seen.r, seen.g, seen.b))
         yield row
@@ -186,6 +191,7 @@ class ScenePlan:
         self.width, self.height = width, height
         self.xs, self.ys = pixel_points(min_x, max_x, min_y, max_y, width,
                                         height)
+        self.scene = (eye_point, sphere_list, color, light)
         self.eye = (eye_point.x, eye_point.y, eye_point.z)
         self.light = (light.pt.x, light.pt.y, light.pt.z)
         self.light_color = (light.color.r, light.color.g, light.color.b)
@@ -344,8 +350,22 @@ def fast_rows(plan, start, stop):
                         r += specular_r * highlight
                         g += specular_g * highlight
                         b += specular_b * highlight
+            if r != r or g != g or b != b:
+                # A colour overflowed into nan (inf * 0): cast_ray's
+                # utility.product knows better, and so few pixels go there
+                # that its cost does not matter.
+                r, g, b = _cast_ray_pixel(plan, dx, dy, dz)
             append((r, g, b))
         yield row
+
+
+def _cast_ray_pixel(plan, dx, dy, dz):
+    """Return what cast_ray gives as (r, g, b) for the primary ray with
+    direction (dx, dy, dz)."""
+    eye_point, sphere_list, color, light = plan.scene
+    seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
+                    light, eye_point)
+    return seen.r, seen.g, seen.b
 
 
 def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):

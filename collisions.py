@@ -23,6 +23,7 @@ Key: a, b, c as above; t is the distance along the ray in units of |dir|.
 import bisect
 import math
 
+from utility import square_root
 from vector_math import (difference_point, difference_vector, dot_vector,
                          normalize_vector, scale_vector, translate_point,
                          vector_from_to)
@@ -42,10 +43,10 @@ def sphere_intersection_t(ray, sphere):
     if discriminant < 0.0:
         return None
     c = dot_vector(f, f) - radius_squared
-    root = math.sqrt(a * discriminant)
+    root = square_root(a * discriminant)
     q = -(b + root) if b >= 0.0 else root - b
     if q == 0.0:  # b and the discriminant are both 0: a double root at 0
-        return 0.0
+        return abs(q)  # that 0, as a number of the ray's own kind
     near, far = c / q, q / a
     if far < near:
         near, far = far, near

@@ -7,6 +7,7 @@ with fractions, or are the course's own reference images in samples/.
 """
 
 import contextlib
+import decimal
 import io
 import math
 import os
@@ -21,6 +22,7 @@ import cast
 import collisions
 import commandline
 import ray_caster
+import utility
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from utility import epsilon_equal
 from vector_math import (difference_point, difference_vector, dot_vector,
@@ -86,6 +88,31 @@ class TestUtility(unittest.TestCase):
     def test_epsilon_equal_custom_epsilon(self):
         self.assertTrue(epsilon_equal(1.0, 1.4, 0.5))
         self.assertFalse(epsilon_equal(1.0, 1.6, 0.5))
+
+    def test_product(self):
+        # Each row: factors and their product.
+        rows = [((2.0, 3.0, 4.0), 24.0),
+                ((0.1, 3.0), 0.30000000000000004),   # as plain * rounds
+                ((1e308, 10.0), math.inf),           # overflow stays inf
+                ((1e308, 1e308, 0.0), 0.0),          # inf * 0: exactly 0
+                ((0.0, 1e308, 1e308), 0.0),
+                ((-1e308, 1e308, 0.0), 0.0)]
+        for factors, expected in rows:
+            with self.subTest(factors=factors):
+                self.assertEqual(utility.product(*factors), expected)
+        self.assertTrue(math.isnan(utility.product(math.nan, 0.0)))
+
+    def test_square_root_keeps_the_kind(self):
+        self.assertEqual(utility.square_root(2.25), 1.5)
+        with decimal.localcontext() as context:
+            context.prec = 50
+            root = utility.square_root(decimal.Decimal(2))
+        self.assertIsInstance(root, decimal.Decimal)
+        self.assertEqual(str(root), '1.4142135623730950488016887242096980785696718753769')
+
+    def test_like(self):
+        self.assertEqual(utility.like(0.01, 3.0), 0.01)
+        self.assertEqual(utility.like(0.01, decimal.Decimal(3)), decimal.Decimal('0.01'))
 
 
 # ---------------------------------------------------------------- data
@@ -329,6 +356,19 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
                 self.assertIsNotNone(point)
                 self.assertAlmostEqual(point.z, -1.0,
                                        delta=4 * distance * sys.float_info.epsilon)
+
+    def test_intersection_in_decimals_is_exact(self):
+        # The same functions on decimal.Decimal: from (1, 2, -5) along
+        # <0, 0, 1/4> to a sphere at (1, 2, 3) of radius 0.5, the point
+        # (1, 2, 2.5), exactly.
+        number = decimal.Decimal
+        ray = Ray(Point(number(1), number(2), number(-5)),
+                  Vector(number(0), number(0), number('0.25')))
+        sphere = Sphere(Point(number(1), number(2), number(3)), number('0.5'),
+                        Color(1, 1, 1), Finish(0, 0, 0, 1))
+        point = collisions.sphere_intersection_point(ray, sphere)
+        self.assertEqual((point.x, point.y, point.z), (1, 2, number('2.5')))
+        self.assertIsInstance(point.z, number)
 
     def test_find_intersection_points_in_list_order(self):
         near = plain_sphere(0.0, 0.0, 0.0, 1.0)
@@ -603,6 +643,223 @@ class TestCast(unittest.TestCase, VectorAssertions):
         self.assertIn(None, next(culled.bins.rows(0, 1)))  # it does cull
         self.assertEqual(''.join(cast.image_text(culled, 1)),
                          ''.join(cast.image_text(brute, 1)))
+
+
+# ---------------------------------------------------------------- stability
+
+def decimal_image(view, eye, spheres, ambient, light):
+    """Return the teaching path's image of a scene given as text numbers,
+    computed with decimal.Decimal at 50 digits: the exact image, to the
+    last pixel that rounding at 50 digits cannot reach.
+
+    view is (min_x, max_x, min_y, max_y, width, height), eye and ambient
+    three numbers, light six, spheres a list of eleven-number lines."""
+    with decimal.localcontext() as context:
+        context.prec = 50
+        number = decimal.Decimal
+        scene = []
+        for line in spheres:
+            x, y, z, radius, r, g, b, ka, kd, ks, rough = map(number, line.split())
+            scene.append(Sphere(Point(x, y, z), radius, Color(r, g, b),
+                                Finish(ka, kd, ks, rough)))
+        lx, ly, lz, lr, lg, lb = map(number, light)
+        out = io.StringIO()
+        cast.cast_all_rays(*map(number, view[:4]), view[4], view[5],
+                           Point(*map(number, eye)), scene,
+                           Color(*map(number, ambient)),
+                           Light(Point(lx, ly, lz), Color(lr, lg, lb)),
+                           out, teaching=True)
+    return out.getvalue()
+
+
+def float_image(view, eye, spheres, ambient, light, **options):
+    """Return the fast path's image of the same scene in floats."""
+    scene = [ray_caster.sphere_from_line(line) for line in spheres]
+    lx, ly, lz, lr, lg, lb = map(float, light)
+    out = io.StringIO()
+    cast.cast_all_rays(*map(float, view[:4]), view[4], view[5],
+                       Point(*map(float, eye)), scene,
+                       Color(*map(float, ambient)),
+                       Light(Point(lx, ly, lz), Color(lr, lg, lb)), out, **options)
+    return out.getvalue()
+
+
+def image_difference(first, second):
+    """Return (pixels that differ, largest channel difference) of two P3
+    texts of the same size."""
+    a, b = first.split()[4:], second.split()[4:]
+    assert len(a) == len(b)
+    channels = [abs(int(x) - int(y)) for x, y in zip(a, b)]
+    pixels = sum(1 for i in range(0, len(channels), 3) if any(channels[i:i + 3]))
+    return pixels, max(channels, default=0)
+
+
+UNIT_SPHERE = ['0 0 0 1 1 0.5 0.2 0.2 0.4 0.5 0.05']
+DEFAULT_LIGHT = ('-100', '100', '-100', '1.5', '1.5', '1.5')
+WHITE_AMBIENT = ('1', '1', '1')
+
+
+class TestStability(unittest.TestCase, VectorAssertions):
+    """Stiff and extreme scenes: never a crash, every channel in 0..255, and
+    images that agree with the exact (50-digit) image."""
+
+    def assertValidImage(self, text, width, height):
+        words = text.split()
+        self.assertEqual(words[:4], ['P3', str(width), str(height), '255'])
+        values = [int(word) for word in words[4:]]
+        self.assertEqual(len(values), width * height * 3)
+        self.assertTrue(all(0 <= value <= 255 for value in values))
+        return values
+
+    def test_far_away_unit_sphere_agrees_with_exact_image(self):
+        # A unit sphere seen from 1e7, 1e8 and 1e12 away in a telephoto
+        # view (the textbook discriminant loses every digit here; at 1e8 it
+        # puts the hit at the centre and normalizing divides by zero).
+        view = ('-2', '2', '-1.5', '1.5', 32, 24)
+        for distance in ('1e7', '1e8', '1e12'):
+            with self.subTest(distance=distance):
+                eye = ('0', '0', '-' + distance)
+                fast = float_image(view, eye, UNIT_SPHERE, WHITE_AMBIENT,
+                                   DEFAULT_LIGHT)
+                exact = decimal_image(view, eye, UNIT_SPHERE, WHITE_AMBIENT,
+                                      DEFAULT_LIGHT)
+                values = self.assertValidImage(fast, 32, 24)
+                pixels, largest = image_difference(fast, exact)
+                self.assertLessEqual(pixels, 4)
+                self.assertLessEqual(largest, 1)
+                # The sphere is there: the centre pixel is not background.
+                self.assertNotEqual(fast.split()[4 + 3 * (12 * 32 + 16)], '255')
+
+    def test_scene_moved_by_1e9_agrees_with_exact_image(self):
+        # Part 5's scene, its eye, light and view moved by 1e9 in x and y
+        # (the view plane stays at z = 0).
+        shift = 10 ** 9
+        spheres = ['%d %s 0 2 0 0 1 0.2 0.4 0.5 0.05' % (shift + 1, shift + 1),
+                   '%s %s -3 0.5 1 0 0 0.4 0.4 0.5 0.05' % (shift + 0.5, shift + 1.5)]
+        view = (str(shift - 10), str(shift + 10), str(shift - 7.5),
+                str(shift + 7.5), 64, 48)
+        eye = (str(shift), str(shift), '-14')
+        light = (str(shift - 100), str(shift + 100), '-100', '1.5', '1.5', '1.5')
+        fast = float_image(view, eye, spheres, WHITE_AMBIENT, light)
+        exact = decimal_image(view, eye, spheres, WHITE_AMBIENT, light)
+        pixels, largest = image_difference(fast, exact)
+        self.assertLessEqual(pixels, 4)
+        self.assertLessEqual(largest, 1)
+        # And it is the picture of the scene where it was: moving the
+        # scene moves no pixel by more than the same handful.
+        home = float_image(('-10', '10', '-7.5', '7.5', 64, 48), ('0', '0', '-14'),
+                           ['1 1 0 2 0 0 1 0.2 0.4 0.5 0.05',
+                            '0.5 1.5 -3 0.5 1 0 0 0.4 0.4 0.5 0.05'],
+                           WHITE_AMBIENT, DEFAULT_LIGHT)
+        pixels, largest = image_difference(fast, home)
+        self.assertLessEqual(pixels, 4)
+        self.assertLessEqual(largest, 1)
+
+    def test_course_image_agrees_with_exact_image(self):
+        # The 50-digit image of Part 5's small view is the course's image.
+        exact = decimal_image(('0.05859357', '0.44921857', '2.03125', '2.421875',
+                               20, 20), ('0', '0', '-14'),
+                              ['1 1 0 2 0 0 1 0.2 0.4 0.5 0.05',
+                               '0.5 1.5 -3 0.5 1 0 0 0.4 0.4 0.5 0.05'],
+                              WHITE_AMBIENT, DEFAULT_LIGHT)
+        self.assertEqual(exact.encode(),
+                         read_bytes(sample('casting_test', 'part5_small.ppm')))
+
+    def render_both(self, spheres, view=(-1.0, 1.0, -1.0, 1.0, 2, 2),
+                    eye=(0.0, 0.0, -14.0), ambient=(1.0, 1.0, 1.0),
+                    light=(-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)):
+        """Return the image of both paths after checking they agree."""
+        scene = [s if isinstance(s, Sphere) else ray_caster.sphere_from_line(s)
+                 for s in spheres]
+        images = []
+        for teaching in (False, True):
+            out = io.StringIO()
+            cast.cast_all_rays(*view, Point(*eye), scene, Color(*ambient),
+                               Light(Point(*light[:3]), Color(*light[3:])), out,
+                               teaching=teaching)
+            images.append(out.getvalue())
+        self.assertEqual(images[0], images[1])
+        return self.assertValidImage(images[0], view[4], view[5])
+
+    def test_eye_on_the_view_plane_at_a_pixel(self):
+        # The eye at (0, 0, 0) is pixel (1, 1) of this view: a ray of zero
+        # direction, which meets nothing (white). The other rays run along
+        # the plane; the one through (-1, 1, 0) meets the sphere at (-3, 3, 0).
+        values = self.render_both(['-3 3 0 1 1 0 0 1 0 0 0.5'],
+                                  eye=(0.0, 0.0, 0.0))
+        self.assertEqual(values[9:12], [255, 255, 255])
+        self.assertEqual(values[0:3], [255, 0, 0])
+
+    def test_sphere_of_radius_zero_is_never_hit(self):
+        # The ray through pixel (1, 1) = (0, 0, 0) passes the centre exactly.
+        values = self.render_both(['0 0 0 0 1 0 0 1 0 0 0.5'])
+        self.assertEqual(values, [255] * 12)
+
+    def test_roughness_zero_and_tiny_add_no_highlight(self):
+        plain = self.render_both(['0 0 0 2 1 0.5 0.2 0.2 0.4 0 0.05'],
+                                 view=(-2.0, 2.0, -2.0, 2.0, 16, 16))
+        for roughness in ('0', '1e-320', '-0.5'):
+            with self.subTest(roughness=roughness):
+                shiny = self.render_both(
+                    ['0 0 0 2 1 0.5 0.2 0.2 0.4 0.5 ' + roughness],
+                    view=(-2.0, 2.0, -2.0, 2.0, 16, 16))
+                self.assertEqual(shiny, plain)
+
+    def test_overflowing_colours_stay_in_range(self):
+        # colour 1e308 and finish ambient 1e308: red (1e308 * 1e308) * 1 is
+        # inf, 255; green (1e308 * 1e308) * 0 is nan in plain floats but 0
+        # exactly, so 0; blue 255. Diffuse 0 and specular 0 add nothing.
+        hot = Sphere(Point(0.0, 0.0, 0.0), 5.0, Color(1e308, 1e308, 1e308),
+                     Finish(1e308, 0.0, 0.0, 0.5))
+        values = self.render_both([hot], ambient=(1.0, 0.0, 1.0))
+        self.assertEqual(values, [255, 0, 255] * 4)
+
+    def test_huge_and_negative_light_and_colours_stay_in_range(self):
+        scenes = [['0 0 0 5 1 1 1 0.2 0.4 0.5 0.05'],
+                  ['0 0 0 5 -1 1e308 -1e308 1e308 1e308 1e308 0.05']]
+        lights = [(-100.0, 100.0, -100.0, 1e308, -1e308, 0.0),
+                  (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)]
+        for spheres in scenes:
+            for light in lights:
+                for ambient in ((1e308, 1e308, 1e308), (-1.0, 0.0, 1e308)):
+                    with self.subTest(spheres=spheres, light=light, ambient=ambient):
+                        self.render_both(spheres, ambient=ambient, light=light,
+                                         view=(-4.0, 4.0, -4.0, 4.0, 6, 6))
+
+    def test_eye_inside_a_sphere(self):
+        # From the centre the ray leaves through the far wall, where N points
+        # away from the eye; the light behind the eye lights nothing there
+        # (N.L < 0), so only ambient: colour * 0.2 = (51, 25, 10).
+        values = self.render_both(['0 0 0 20 1 0.5 0.2 0.2 0.4 0.5 0.05'],
+                                  eye=(0.0, 0.0, 0.0),
+                                  light=(0.0, 0.0, -10.0, 1.5, 1.5, 1.5))
+        self.assertEqual(values[9:12], [255, 255, 255])  # zero direction
+        self.assertEqual(values[0:3], [51, 25, 10])
+
+    def test_light_inside_a_sphere(self):
+        # The light at the centre of the sphere the eye sees from outside:
+        # from p_e the light is behind the surface, so only ambient.
+        values = self.render_both(['0 0 0 5 1 0.5 0.2 0.2 0.4 0.5 0.05'],
+                                  light=(0.0, 0.0, 0.0, 1.5, 1.5, 1.5))
+        self.assertEqual(values, [51, 25, 10] * 4)
+
+    def test_two_spheres_touching(self):
+        # Spheres at (-1, 0, 0) and (1, 0, 0) of radius 1 touch at the
+        # origin, where the ray through pixel (1, 1) grazes both at t = 14:
+        # a tie, so the first sphere in the file wins.
+        for first, second, expected in (('1 0 0', '0 0 1', [51, 0, 0]),
+                                        ('0 0 1', '1 0 0', [0, 0, 51])):
+            with self.subTest(first=first):
+                values = self.render_both(
+                    ['-1 0 0 1 %s 0.2 0 0 0.5' % first,
+                     '1 0 0 1 %s 0.2 0 0 0.5' % second])
+                self.assertEqual(values[9:12], expected)
+
+    def test_grazing_rays_agree_between_paths(self):
+        # Many rays close to the silhouette of a sphere, both paths alike.
+        self.render_both(['0 0 0 1 1 1 1 0.2 0.4 0.5 0.05'],
+                         view=(0.999, 1.001, -0.001, 0.001, 40, 4),
+                         eye=(0.0, 0.0, -1e6))
 
 
 # ---------------------------------------------------------------- commandline
