@@ -17,6 +17,7 @@ from math import inf, sqrt
 from collisions import (LightBuffer, ScreenBins, find_intersection_points,
                         sphere_normal_at_point)
 from data import Color, Point, Ray, Vector
+from image import p3_header, rows_text
 from utility import like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,
@@ -101,42 +102,6 @@ def specular_highlight(l_dir, l_dot_n, normal, eye_point, p_e, roughness):
 
 
 # ---------------------------------------------------------------- the image
-
-# The image as the course writes it: "P3", "width height", "255", then one
-# integer per line, r g b for each pixel, top row first.
-_CHANNEL_TEXT = ['%d\n' % value for value in range(256)]
-
-
-def channel_byte(value):
-    """Return value * 255 truncated to an int and capped to 0..255 (nan
-    gives 0)."""
-    scaled = value * 255
-    if scaled >= 255:
-        return 255
-    if scaled > 0:
-        return int(scaled)
-    return 0
-
-
-def p3_header(width, height):
-    """Return the P3 header for an image of width x height."""
-    return 'P3\n%d %d\n255\n' % (width, height)
-
-
-def row_text(row):
-    """Return the P3 text of a row of (r, g, b) float triples, each channel
-    converted as channel_byte does (written out: this runs for every
-    pixel)."""
-    text = _CHANNEL_TEXT
-    parts = []
-    append = parts.append
-    for r, g, b in row:
-        r, g, b = r * 255, g * 255, b * 255
-        append(text[255 if r >= 255 else int(r) if r > 0 else 0])
-        append(text[255 if g >= 255 else int(g) if g > 0 else 0])
-        append(text[255 if b >= 255 else int(b) if b > 0 else 0])
-    return ''.join(parts)
-
 
 def pixel_points(min_x, max_x, min_y, max_y, width, height):
     """Return the x coordinates and the y coordinates of the pixel centres,
@@ -451,39 +416,51 @@ def cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye_point,
     if teaching:
         for row in teaching_rows(min_x, max_x, min_y, max_y, width, height,
                                  eye_point, sphere_list, color, light):
-            output.write(row_text(row))
+            output.write(rows_text([row]))
         return
     plan = ScenePlan(min_x, max_x, min_y, max_y, width, height, eye_point,
                      sphere_list, color, light)
-    for text in image_text(plan, jobs):
+    for _, text in cast_chunks(plan, rows_text, jobs):
         output.write(text)
 
 
-def image_text(plan, jobs=None):
-    """Yield the P3 text of the plan's pixels (no header), in order, in
-    blocks of rows, rendered by jobs processes (None: one per core).
+def cast_chunks(plan, encode, jobs=None):
+    """Yield (rows done, encode(rows)) for the plan's image in blocks of
+    rows, in order, rendered by jobs processes (None: one per core).
 
+    encode (rows_text or rows_png_data) runs where the rows are rendered.
     This process renders every jobs-th block itself while jobs - 1 workers
     render the others, so that no core waits."""
     rows_per_chunk = max(1, _CHUNK_PIXELS // max(1, plan.width))
-    chunks = [(start, min(start + rows_per_chunk, plan.height))
+    chunks = [(start, min(start + rows_per_chunk, plan.height), encode)
               for start in range(0, plan.height, rows_per_chunk)]
     jobs = min(available_cores() if jobs is None else jobs, len(chunks))
     if jobs <= 1:
-        for start, stop in chunks:
-            yield _chunk_text(plan, start, stop)
+        for chunk in chunks:
+            yield chunk[1], _chunk_data(plan, *chunk)
         return
     import multiprocessing  # only here: it costs an import on every run
     method = 'fork' if 'fork' in multiprocessing.get_all_start_methods() else None
     context = multiprocessing.get_context(method)
     mine = set(range(0, len(chunks), jobs))
     theirs = [chunk for number, chunk in enumerate(chunks) if number not in mine]
-    with context.Pool(jobs - 1, initializer=_start_worker,
-                      initargs=(plan,)) as pool:
-        results = pool.imap(_worker_chunk_text, theirs)
-        for number, (start, stop) in enumerate(chunks):
-            yield (_chunk_text(plan, start, stop) if number in mine
-                   else next(results))
+    # Workers ignore Ctrl-C (the parent handles it) and die quietly on
+    # SIGTERM; they take these from the parent at fork, before any signal
+    # could find them with the parent's handlers.
+    previous = (signal.signal(signal.SIGINT, signal.SIG_IGN),
+                signal.signal(signal.SIGTERM, signal.SIG_DFL))
+    try:
+        pool = context.Pool(jobs - 1, initializer=_start_worker,
+                            initargs=(plan,))
+    finally:
+        signal.signal(signal.SIGINT, previous[0])
+        signal.signal(signal.SIGTERM, previous[1])
+    with pool:
+        results = pool.imap(_worker_chunk_data, theirs)
+        for number, chunk in enumerate(chunks):
+            data = (_chunk_data(plan, *chunk) if number in mine
+                    else next(results))
+            yield chunk[1], data
 
 
 def available_cores():
@@ -493,18 +470,17 @@ def available_cores():
     return os.cpu_count() or 1
 
 
-def _chunk_text(plan, start, stop):
-    """Return the P3 text of rows start..stop-1."""
-    return ''.join([row_text(row) for row in fast_rows(plan, start, stop)])
+def _chunk_data(plan, start, stop, encode):
+    """Return encode of the rows start..stop-1."""
+    return encode(list(fast_rows(plan, start, stop)))
 
 
 def _start_worker(plan):
-    """Keep the plan in a new worker, which leaves Ctrl-C to its parent."""
+    """Keep the plan in a new worker."""
     global _worker_plan
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _worker_plan = plan
 
 
-def _worker_chunk_text(chunk):
-    """Return the P3 text of a chunk of rows, in a worker."""
-    return _chunk_text(_worker_plan, *chunk)
+def _worker_chunk_data(chunk):
+    """Return the encoded rows of a chunk, in a worker."""
+    return _chunk_data(_worker_plan, *chunk)

@@ -4,12 +4,14 @@
         [-view min_x max_x min_y max_y width height]
         [-light x y z r g b] [-ambient r g b]
 
+    python ray_caster.py --compare <a.ppm> <b.ppm> [-o difference.png]
+
 Rules: the first argument is the scene file; the flags may follow in any
 order, and a repeated flag takes its last values. A flag takes the words
 after it up to its count or up to the next flag name, whichever comes first.
 A value that is missing or is not a finite number takes the default for that
 value alone; width and height must be positive whole numbers. Any other
-word is ignored with a warning.
+word is ignored with a warning. -h or --help anywhere asks for the help.
 
 Nothing here reads files or prints: parse_arguments returns the settings
 and the warnings, and raises UsageError when there is no file name.
@@ -66,29 +68,79 @@ FLAGS = {
     '-light': ('light', DEFAULT_LIGHT, (parse_number,) * 6),
     '-ambient': ('ambient', DEFAULT_AMBIENT, (parse_number,) * 3),
     '-j': ('jobs', (None,), (parse_size,)),
+    '-o': ('output', (DEFAULT_OUTPUT,), (parse_name,)),
+    '-q': ('quiet', (), ()),
 }
+
+HELP_FLAGS = ('-h', '--help')
+COMPARE_FLAG = '--compare'
+COMPARE_USAGE = ('usage: python ray_caster.py --compare <a.ppm> <b.ppm> '
+                 '[-o difference.png]')
+
+# The largest image rendered: a 10000 x 10000 picture takes a gigabyte of
+# P3 text and several minutes; a larger view is refused before any work.
+MAX_PIXELS = 100_000_000
+
+HELP = USAGE + '''
+
+Reads a file of spheres (one a line: x y z radius r g b ambient diffuse
+specular roughness), casts a ray through every pixel of the view and writes
+the image: image.ppm (P3) by default.
+
+  -eye x y z            where the eye is                (0 0 -14)
+  -view min_x max_x min_y max_y width height
+                        the view rectangle at z = 0 and the image size
+                                                        (-10 10 -7.5 7.5 512 384)
+  -light x y z r g b    the point light and its colour  (-100 100 -100 1.5 1.5 1.5)
+  -ambient r g b        the ambient light colour        (1 1 1)
+  -o FILE               write FILE instead: a name ending in .png gives a PNG,
+                        any other name P3               (image.ppm)
+  -j N                  render with N processes         (one per core)
+  -q                    no progress line or summary on a terminal
+  -h, --help            this text
+
+A missing or bad value takes its default; the flags may come in any order.
+Lines of the scene file that are not eleven numbers are reported and skipped.
+
+  python ray_caster.py --compare a.ppm b.ppm [-o difference.png]
+                        compare two PPM images (P3 or P6): size, pixels that
+                        differ, largest channel difference; -o writes a
+                        picture of where they differ
+
+Exit codes: 0 image written (or, with --compare, the images are the same);
+1 error, nothing written (or the images differ); 2 usage (no scene file, a
+view over %s pixels, or a --compare that cannot read its images);
+130 interrupted (Ctrl-C), 143 terminated (SIGTERM). An image.ppm that was
+there before a run that did not finish is left as it was.''' % format(MAX_PIXELS, ',')
 
 
 class UsageError(ValueError):
-    """The command line names no scene file."""
+    """The command line names no scene file, asks for too large an image or
+    compares fewer than two images."""
 
 
 class Settings:
-    """What the command line asks for: the scene file name, the eye (x, y, z),
-    the view (min_x, max_x, min_y, max_y, width, height), the light
-    (x, y, z, r, g, b), the ambient colour (r, g, b), and the warnings
-    about words that were ignored or values that took their defaults."""
+    """What the command line asks for: mode ('render', 'compare' or 'help'),
+    the scene file name, the eye (x, y, z), the view (min_x, max_x, min_y,
+    max_y, width, height), the light (x, y, z, r, g, b), the ambient colour
+    (r, g, b), the number of processes (None: one per core), the output
+    file, quiet, the two images to compare, and the warnings about words
+    that were ignored or values that took their defaults."""
 
-    __slots__ = ('filename', 'eye', 'view', 'light', 'ambient', 'jobs',
-                 'warnings')
+    __slots__ = ('mode', 'filename', 'eye', 'view', 'light', 'ambient', 'jobs',
+                 'output', 'quiet', 'compare', 'warnings')
 
-    def __init__(self, filename):
+    def __init__(self, mode, filename=None):
+        self.mode = mode
         self.filename = filename
         self.eye = DEFAULT_EYE
         self.view = DEFAULT_VIEW
         self.light = DEFAULT_LIGHT
         self.ambient = DEFAULT_AMBIENT
         self.jobs = None
+        self.output = DEFAULT_OUTPUT
+        self.quiet = False
+        self.compare = None
         self.warnings = []
 
 
@@ -111,11 +163,32 @@ def flag_values(flag, words):
 
 def parse_arguments(argv):
     """Return the Settings that argv (the arguments after the program name)
-    asks for; raise UsageError when argv names no scene file."""
-    if not argv or argv[0] in FLAGS:
+    asks for; raise UsageError when argv names no scene file, asks for more
+    than MAX_PIXELS, or compares fewer than two images."""
+    if any(word in HELP_FLAGS for word in argv):
+        return Settings('help')
+    if argv and argv[0] == COMPARE_FLAG:
+        names = list(argv[1:3])
+        if len(names) < 2 or any(name in FLAGS for name in names):
+            raise UsageError(COMPARE_USAGE)
+        settings = Settings('compare')
+        settings.compare = tuple(names)
+        settings.output = None
+        _read_flags(settings, argv, 3)
+        return settings
+    if not argv or argv[0] in FLAGS or argv[0] == COMPARE_FLAG:
         raise UsageError(USAGE)
-    settings = Settings(argv[0])
-    index = 1
+    settings = Settings('render', argv[0])
+    _read_flags(settings, argv, 1)
+    width, height = settings.view[4:]
+    if width * height > MAX_PIXELS:
+        raise UsageError('a view of %d x %d pixels is over the limit of %s '
+                         'pixels' % (width, height, format(MAX_PIXELS, ',')))
+    return settings
+
+
+def _read_flags(settings, argv, index):
+    """Set the flags in argv from index on into settings."""
     while index < len(argv):
         word = argv[index]
         index += 1
@@ -125,10 +198,11 @@ def parse_arguments(argv):
         name, defaults, _ = FLAGS[word]
         words = []
         while (index < len(argv) and len(words) < len(defaults)
-               and argv[index] not in FLAGS):
+               and argv[index] not in FLAGS and argv[index] != COMPARE_FLAG):
             words.append(argv[index])
             index += 1
         values, warnings = flag_values(word, words)
+        if not defaults:  # a switch such as -q
+            values = (True,)
         setattr(settings, name, values[0] if len(values) == 1 else values)
         settings.warnings.extend(warnings)
-    return settings

@@ -1,27 +1,37 @@
-"""The ray caster: reads a file of spheres, casts the scene and writes a P3
-image to image.ppm in the current directory.
+"""The ray caster: reads a file of spheres, casts the scene and writes the
+image, image.ppm (P3) in the current directory unless -o names another file.
 
     python ray_caster.py <filename> [-eye x y z]
         [-view min_x max_x min_y max_y width height]
-        [-light x y z r g b] [-ambient r g b]
+        [-light x y z r g b] [-ambient r g b] [-o FILE] [-j N] [-q]
+    python ray_caster.py --compare <a.ppm> <b.ppm> [-o difference.png]
+    python ray_caster.py --help
 
 Each line of the scene file is one sphere: eleven numbers,
 x y z radius r g b ambient diffuse specular roughness. A line that is not
 exactly eleven finite numbers is reported and skipped.
 
-Exit codes: 0 image written, 1 error (nothing written), 2 usage.
+The image is written to a temporary file beside the output and renamed over
+it only when complete, so that a run that fails or is interrupted leaves the
+previous image as it was. Every problem ends in one line on standard error.
+
+Exit codes: 0 image written (with --compare: the same), 1 error (with
+--compare: they differ), 2 usage, 130 interrupted, 143 terminated.
 """
 
+import contextlib
 import math
 import os
 import re
+import signal
 import sys
+import tempfile
+import time
 
 import cast
 import commandline
+import image
 from data import Color, Finish, Light, Point, Sphere
-
-OUTPUT_NAME = 'image.ppm'
 
 # The eleven numbers of a sphere line, in order.
 SPHERE_FIELDS = 11
@@ -32,10 +42,24 @@ SPHERE_FIELDS = 11
 # once is much faster than matching each word.
 _NUMBER_CHARACTERS = re.compile(r'[0-9eE+\-. \t\r\n\f\v]*')
 
+# A scene line longer than this cannot be a sphere a person wrote; it is
+# reported as malformed without being held in memory whole.
+MAX_LINE = 1 << 16
+
+EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+
 
 class RayCasterError(Exception):
     """A problem that stops the program with a one-line message."""
 
+
+class Terminated(BaseException):
+    """SIGTERM arrived (a BaseException, like KeyboardInterrupt, so that
+    only the cleanup code sees it on its way out)."""
+
+
+# ---------------------------------------------------------------- the scene
 
 def sphere_from_line(line):
     """Return the Sphere a scene line describes, or None when the line is
@@ -54,12 +78,29 @@ def sphere_from_line(line):
                   Finish(ambient, diffuse, specular, roughness))
 
 
+def scene_lines(stream):
+    """Yield the lines of a binary stream as text, with None in place of a
+    line longer than MAX_LINE bytes (which is read past, not kept)."""
+    while True:
+        line = stream.readline(MAX_LINE)
+        if not line:
+            return
+        if len(line) == MAX_LINE and not line.endswith(b'\n'):
+            while line and not line.endswith(b'\n'):
+                line = stream.readline(MAX_LINE)
+            yield None
+            continue
+        # Bytes that are not ASCII cannot be part of a number, so a
+        # one-to-one decoding keeps every line and leaves it malformed.
+        yield line.decode('latin-1')
+
+
 def read_spheres(lines, warn):
     """Return the spheres of the scene lines, in order, calling warn with a
     message for each line that is not a sphere (lines count from 1)."""
     spheres = []
     for number, line in enumerate(lines, 1):
-        sphere = sphere_from_line(line)
+        sphere = None if line is None else sphere_from_line(line)
         if sphere is None:
             warn('malformed sphere on line %d ... skipping' % number)
         else:
@@ -72,69 +113,256 @@ def load_scene(filename, warn):
     cannot be read."""
     try:
         with open(filename, 'rb') as scene:
-            # Bytes that are not ASCII cannot be part of a number, so a
-            # one-to-one decoding keeps every line and makes it malformed.
-            return read_spheres((line.decode('latin-1') for line in scene),
-                                warn)
+            return read_spheres(scene_lines(scene), warn)
     except OSError as error:
         raise RayCasterError('cannot read %s: %s'
                              % (filename, error.strerror or error))
 
 
-def write_atomically(path, write):
-    """Call write(stream) on a new file beside path and move it into place
-    only when write returns, so that path is never left half written."""
-    directory = os.path.dirname(path) or '.'
-    temporary = os.path.join(directory, '.%s.%d.tmp'
-                             % (os.path.basename(path), os.getpid()))
+# ---------------------------------------------------------------- the output
+
+@contextlib.contextmanager
+def replacing(path):
+    """Yield a binary stream whose bytes take the place of the file path
+    only when the block ends without an exception; until then path stays as
+    it was and on failure the temporary file is removed.
+
+    A symbolic link is followed to the file it names. A path that is not a
+    regular file (/dev/stdout, a pipe) has nothing to keep: it is written
+    directly. Raise OSError when the output cannot be written."""
+    target = os.path.realpath(path) if os.path.islink(path) else path
+    if os.path.isdir(target):
+        raise IsADirectoryError(21, 'Is a directory')
+    if os.path.exists(target) and not os.path.isfile(target):
+        with open(target, 'wb') as stream:
+            yield stream
+        return
+    directory, name = os.path.split(os.path.abspath(target))
+    descriptor, temporary = tempfile.mkstemp(prefix='.%s.' % name,
+                                             suffix='.tmp', dir=directory)
     try:
-        with open(temporary, 'w', newline='\n') as stream:
-            write(stream)
-        os.replace(temporary, path)
+        with os.fdopen(descriptor, 'wb') as stream:
+            yield stream
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.chmod(temporary, _mode_for(target))
+        os.replace(temporary, target)
     except BaseException:
-        if os.path.exists(temporary):
+        with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
 
 
-def render(settings, spheres, stream):
-    """Write the image that settings and spheres describe to stream."""
+def _mode_for(target):
+    """Return the permissions the output gets: those of the file it
+    replaces, else what the umask leaves of rw-rw-rw-."""
+    try:
+        return os.stat(target).st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def write_image(stream, plan, jobs, kind, progress):
+    """Render plan to the binary stream as P3 text or, for kind 'png', a
+    PNG, calling progress(rows done) after each block of rows."""
+    if kind == 'png':
+        writer = image.PngWriter(stream, plan.width, plan.height)
+        chunks = cast.cast_chunks(plan, image.rows_png_data, jobs)
+        with contextlib.closing(chunks):
+            for rows, data in chunks:
+                writer.write(data)
+                progress(rows)
+        writer.close()
+        return
+    stream.write(image.p3_header(plan.width, plan.height).encode('ascii'))
+    chunks = cast.cast_chunks(plan, image.rows_text, jobs)
+    with contextlib.closing(chunks):
+        for rows, text in chunks:
+            stream.write(text.encode('ascii'))
+            progress(rows)
+
+
+def image_kind(path):
+    """Return 'png' for a name ending in .png (any case), else 'ppm'."""
+    return 'png' if path.lower().endswith('.png') else 'ppm'
+
+
+class Progress:
+    """A one-line progress display on a terminal: percent, rows, elapsed
+    time and an estimate of what is left, shown once a render has run for
+    half a second, updated in place at most ten times a second, cleared at
+    the end. It prints nothing when the stream is not a terminal."""
+
+    def __init__(self, stream, total, active):
+        self.stream, self.total = stream, total
+        self.active = active and _is_terminal(stream)
+        self.start = self.shown = time.monotonic()
+        self.visible = False
+
+    def __call__(self, rows):
+        if not self.active or rows >= self.total:
+            return
+        now = time.monotonic()
+        elapsed = now - self.start
+        if elapsed < 0.5 or now - self.shown < 0.1:
+            return
+        left = elapsed * (self.total - rows) / max(rows, 1)
+        self.stream.write('\rrendering %3d%%  %d/%d rows  %s elapsed, about %s left'
+                          % (100 * rows // self.total, rows, self.total,
+                             _clock(elapsed), _clock(left)) + '\033[K')
+        self.stream.flush()
+        self.shown, self.visible = now, True
+
+    def clear(self):
+        """Remove the line, if it was shown."""
+        if self.visible:
+            self.stream.write('\r\033[K')
+            self.stream.flush()
+            self.visible = False
+
+
+def _is_terminal(stream):
+    """Return True when stream is a terminal."""
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+def _clock(seconds):
+    """Return seconds as m:ss."""
+    return '%d:%02d' % divmod(int(seconds), 60)
+
+
+def render(settings, spheres, warn):
+    """Render the scene to settings.output; raise OSError when it cannot be
+    written."""
     eye = Point(*settings.eye)
     x, y, z, r, g, b = settings.light
     light = Light(Point(x, y, z), Color(r, g, b))
     ambient = Color(*settings.ambient)
-    min_x, max_x, min_y, max_y, width, height = settings.view
-    cast.cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye,
-                       spheres, ambient, light, stream, jobs=settings.jobs)
+    start = time.monotonic()
+    plan = cast.ScenePlan(*settings.view, eye, spheres, ambient, light)
+    progress = Progress(sys.stderr, plan.height, not settings.quiet)
+    try:
+        with replacing(settings.output) as stream:
+            write_image(stream, plan, settings.jobs,
+                        image_kind(settings.output), progress)
+    finally:
+        progress.clear()
+    if not settings.quiet and _is_terminal(sys.stderr):
+        warn('wrote %s: %d x %d, %d sphere%s, %.2f s'
+             % (settings.output, plan.width, plan.height, len(spheres),
+                '' if len(spheres) == 1 else 's', time.monotonic() - start))
+
+
+# ---------------------------------------------------------------- compare
+
+def read_image(path):
+    """Return (width, height, pixels) of a PPM file; raise RayCasterError
+    when it cannot be read or is not a PPM image."""
+    try:
+        with open(path, 'rb') as stream:
+            data = stream.read()
+        return image.read_ppm(data)
+    except OSError as error:
+        raise RayCasterError('cannot read %s: %s' % (path, error.strerror or error))
+    except image.ImageError as error:
+        raise RayCasterError('%s: %s' % (path, error))
+
+
+def compare_images(settings, say):
+    """Compare the two images settings names; return the exit code."""
+    first, second = settings.compare
+    try:
+        (w1, h1, a), (w2, h2, b) = read_image(first), read_image(second)
+    except RayCasterError as error:
+        say('ray_caster: %s' % error)
+        return EXIT_USAGE
+    if (w1, h1) != (w2, h2):
+        say('the sizes differ: %s is %d x %d, %s is %d x %d'
+            % (first, w1, h1, second, w2, h2))
+        return EXIT_ERROR
+    pixels, largest = image.compare(a, b)
+    if pixels == 0:
+        say('identical: %d x %d' % (w1, h1))
+    else:
+        say('%d x %d: %d pixel%s differ, largest channel difference %d'
+            % (w1, h1, pixels, '' if pixels == 1 else 's', largest))
+    if settings.output is not None:
+        picture = image.difference_pixels(a, b)
+        try:
+            with replacing(settings.output) as stream:
+                if image_kind(settings.output) == 'png':
+                    stream.write(image.png_bytes(w1, h1, picture))
+                else:
+                    stream.write(image.p3_header(w1, h1).encode('ascii'))
+                    stream.write(''.join('%d\n' % v for v in picture).encode('ascii'))
+        except OSError as error:
+            say('ray_caster: cannot write %s: %s'
+                % (settings.output, error.strerror or error))
+            return EXIT_USAGE
+    return EXIT_OK if pixels == 0 else EXIT_ERROR
+
+
+# ---------------------------------------------------------------- main
+
+def run(argv, warn):
+    """Do what argv asks; return the exit code."""
+    try:
+        settings = commandline.parse_arguments(argv)
+    except commandline.UsageError as error:
+        warn(str(error) if str(error).startswith('usage') else
+             'ray_caster: %s' % error)
+        return EXIT_USAGE
+    if settings.mode == 'help':
+        print(commandline.HELP)
+        return EXIT_OK
+    for warning in settings.warnings:
+        warn('ray_caster: ' + warning)
+    if settings.mode == 'compare':
+        return compare_images(settings, print)
+    try:
+        spheres = load_scene(settings.filename, warn)
+        if not spheres:
+            warn('ray_caster: %s holds no spheres; the image is all background'
+                 % settings.filename)
+        render(settings, spheres, warn)
+    except RayCasterError as error:
+        warn('ray_caster: %s' % error)
+        return EXIT_ERROR
+    except OSError as error:
+        warn('ray_caster: cannot write %s: %s'
+             % (settings.output, error.strerror or error))
+        return EXIT_ERROR
+    return EXIT_OK
 
 
 def main(argv=None):
-    """Run the ray caster on argv (the arguments after the program name)
-    and return the exit code."""
+    """Run the ray caster on argv (the arguments after the program name,
+    sys.argv[1:] by default) and return the exit code. Ctrl-C and SIGTERM
+    end it with one line and 130 or 143, after the cleanup."""
     argv = sys.argv[1:] if argv is None else argv
 
     def warn(message):
         print(message, file=sys.stderr)
 
+    def terminate(signum, frame):
+        raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, terminate)
     try:
-        settings = commandline.parse_arguments(argv)
-    except commandline.UsageError as error:
-        warn(str(error))
-        return 2
-    for warning in settings.warnings:
-        warn('ray_caster: ' + warning)
-    try:
-        spheres = load_scene(settings.filename, warn)
-        write_atomically(OUTPUT_NAME,
-                         lambda stream: render(settings, spheres, stream))
-    except RayCasterError as error:
-        warn('ray_caster: %s' % error)
-        return 1
-    except OSError as error:
-        warn('ray_caster: cannot write %s: %s'
-             % (OUTPUT_NAME, error.strerror or error))
-        return 1
-    return 0
+        return run(argv, warn)
+    except KeyboardInterrupt:
+        warn('interrupted')
+        return EXIT_INTERRUPTED
+    except Terminated:
+        warn('terminated')
+        return EXIT_TERMINATED
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == '__main__':

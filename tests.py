@@ -21,6 +21,7 @@ from fractions import Fraction
 import cast
 import collisions
 import commandline
+import image
 import ray_caster
 import utility
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
@@ -553,7 +554,7 @@ class TestCast(unittest.TestCase, VectorAssertions):
                 (1e308, 255)]
         for value, expected in rows:
             with self.subTest(value=value):
-                self.assertEqual(cast.channel_byte(value), expected)
+                self.assertEqual(image.channel_byte(value), expected)
 
     def test_pixel_points_from_the_index(self):
         # The assignment's example: x -4 -2 0 2, y 2 0.
@@ -566,8 +567,8 @@ class TestCast(unittest.TestCase, VectorAssertions):
         self.assertEqual(xs[8], 0.8)
 
     def test_header_and_row_text(self):
-        self.assertEqual(cast.p3_header(512, 384), 'P3\n512 384\n255\n')
-        self.assertEqual(cast.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
+        self.assertEqual(image.p3_header(512, 384), 'P3\n512 384\n255\n')
+        self.assertEqual(image.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
                          '255\n127\n0\n255\n0\n51\n')
 
     def test_cast_all_rays_writes_p3(self):
@@ -641,8 +642,8 @@ class TestCast(unittest.TestCase, VectorAssertions):
         culled = cast.ScenePlan(*args)
         brute = cast.ScenePlan(*args, cull=False)
         self.assertIn(None, next(culled.bins.rows(0, 1)))  # it does cull
-        self.assertEqual(''.join(cast.image_text(culled, 1)),
-                         ''.join(cast.image_text(brute, 1)))
+        self.assertEqual(''.join(text for _, text in cast.cast_chunks(culled, image.rows_text, 1)),
+                         ''.join(text for _, text in cast.cast_chunks(brute, image.rows_text, 1)))
 
 
 # ---------------------------------------------------------------- stability
