@@ -162,6 +162,8 @@ class ScenePlan:
         self.light_color = (light.color.r, light.color.g, light.color.b)
         # A sphere of radius 0 is never hit: it is left out here.
         kept = [s for s in sphere_list if s.radius * s.radius > 0.0]
+        cull = cull and _within_culling_range(
+            (min_x, max_x, min_y, max_y) + self.eye + self.light, kept)
         compiled = [_compile_sphere(s, eye_point, color, light) for s in kept]
         self.primary = [p for p, _ in compiled]
         self.shadow = [s for _, s in compiled]
@@ -171,6 +173,25 @@ class ScenePlan:
         # Below a few spheres, trying them all beats looking them up.
         self.light_buffer = (LightBuffer(self.light, bounds, self.shadow)
                              if cull and len(kept) > _FEW_SPHERES else None)
+
+
+# Culling is exact only where the intersection's rounding stays tiny beside
+# the culling margin: with every coordinate and radius within this bound no
+# product in sphere_intersection_t (the largest, a * discriminant, is of the
+# fourth power) can overflow, and with the eye this far off the view plane
+# none of the primary rays' squared lengths can underflow.
+_CULLING_RANGE = 1e75
+
+
+def _within_culling_range(numbers, spheres):
+    """Return True when the view, eye, light and spheres lie within the
+    range where culling leaves out no sphere that the floats would hit."""
+    limit = _CULLING_RANGE
+    return (all(abs(number) <= limit for number in numbers)
+            and abs(numbers[6]) >= 1 / limit  # the eye's z
+            and all(abs(s.center.x) <= limit and abs(s.center.y) <= limit
+                    and abs(s.center.z) <= limit and abs(s.radius) <= limit
+                    for s in spheres))
 
 
 def _compile_sphere(sphere, eye_point, color, light):

@@ -109,11 +109,14 @@ def slope_range(u, v, radius):
         depth = v * v - radius * radius
         spread = radius * math.sqrt(u * u + depth)
         low, high = (u * v - spread) / depth, (u * v + spread) / depth
-        return (low - _MARGIN * (1.0 + low * low),
-                high + _MARGIN * (1.0 + high * high))
+        low, high = (low - _MARGIN * (1.0 + low * low),
+                     high + _MARGIN * (1.0 + high * high))
+        if low <= high:
+            return low, high
+        return -math.inf, math.inf  # overflow: nothing can be left out
     distance = math.hypot(u, v)
-    if not distance > radius * (1.0 + _MARGIN):
-        return -math.inf, math.inf
+    if not (distance > radius * (1.0 + _MARGIN) and distance < math.inf):
+        return -math.inf, math.inf  # inside, or beyond what floats hold
     centre = math.atan2(u, v)
     spread = math.asin(radius / distance) + _MARGIN
     low, high = centre - spread, centre + spread
@@ -149,6 +152,7 @@ class ScreenBins:
         columns = _Monotone([(x - ex) / abs(depth) for x in xs])
         rows = _Monotone([(y - ey) / abs(depth) for y in ys])
         for index, (x, y, z, radius) in enumerate(spheres):
+            # An overflowing difference makes slope_range give every slope.
             x_range = slope_range(x - ex, (z - ez) * side, radius)
             y_range = slope_range(y - ey, (z - ez) * side, radius)
             if x_range is None or y_range is None:
@@ -221,8 +225,12 @@ class LightBuffer:
         for item, (x, y, z, radius) in zip(items, spheres):
             x, y, z = x - lx, y - ly, z - lz
             w = x * ax + y * ay + z * az
-            u_range = slope_range(x * e1x + y * e1y + z * e1z, w, radius)
-            v_range = slope_range(x * e2x + y * e2y + z * e2z, w, radius)
+            u, v = x * e1x + y * e1y + z * e1z, x * e2x + y * e2y + z * e2z
+            if not math.isfinite(u + v + w):
+                self.always.append(item)  # beyond what floats hold
+                continue
+            u_range = slope_range(u, w, radius)
+            v_range = slope_range(v, w, radius)
             if u_range is None or v_range is None:
                 continue  # wholly behind the light: it blocks nothing ahead
             if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
@@ -251,6 +259,9 @@ class LightBuffer:
                      max(b[2][1] for b in boxes) - v0)
         side = max(1, min(512, int(math.sqrt(len(boxes)) * 2)))
         size = (extent / side) or 1.0
+        if not size < math.inf:  # the boxes span more than floats hold
+            self.always.extend(b[0] for b in boxes)
+            return
         self.origin, self.cell_size, self.side = (u0, v0), size, side + 1
         cells = self.cells = [None] * (side + 1) ** 2
         crowded = side * side // 4 + 4
@@ -278,19 +289,23 @@ class LightBuffer:
         u, v, w = self.coordinates(x - lx, y - ly, z - lz)
         if not w > 0.0:
             return None
-        i = math.floor((u / w - self.origin[0]) / self.cell_size)
-        j = math.floor((v / w - self.origin[1]) / self.cell_size)
-        if 0 <= i < self.side and 0 <= j < self.side:
-            return self.cells[i * self.side + j] or (), self.always
-        return (), self.always
+        i = (u / w - self.origin[0]) / self.cell_size
+        j = (v / w - self.origin[1]) / self.cell_size
+        if 0.0 <= i < self.side and 0.0 <= j < self.side:
+            return self.cells[int(i) * self.side + int(j)] or (), self.always
+        if i == i and j == j:  # off the grid: in no sphere's box
+            return (), self.always
+        return None  # beyond what floats hold
 
 
 def _orthonormal_basis(x, y, z):
     """Return unit vectors (e1, e2, a) at right angles, a along (x, y, z)
-    (or along z when that is zero)."""
+    (or along z when that is zero or not finite)."""
+    largest = max(abs(x), abs(y), abs(z))
+    if not 0.0 < largest < math.inf:
+        x, y, z, largest = 0.0, 0.0, 1.0, 1.0
+    x, y, z = x / largest, y / largest, z / largest
     length = math.sqrt(x * x + y * y + z * z)
-    if not length > 0.0:
-        x, y, z, length = 0.0, 0.0, 1.0, 1.0
     a = (x / length, y / length, z / length)
     helper = (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0)
     e1 = _cross(a, helper)

@@ -156,13 +156,12 @@ def read_ppm(data):
         if len(words) != count or not all(word.isdigit() for word in words):
             raise ImageError('expected %d values, found %d' % (count, len(words)))
         values = [int(word) for word in words]
+    if max(values, default=0) > maximum:
+        raise ImageError('a value exceeds the maximum %d' % maximum)
     if maximum == 255:
-        pixels = bytearray(values)  # fails on a value over 255
-    else:
-        if any(value > maximum for value in values):
-            raise ImageError('a value exceeds the maximum %d' % maximum)
-        pixels = bytearray((value * 255 + maximum // 2) // maximum for value in values)
-    return width, height, pixels
+        return width, height, bytearray(values)
+    return width, height, bytearray((value * 255 + maximum // 2) // maximum
+                                    for value in values)
 
 
 def _skip_space_and_comments(data, position):

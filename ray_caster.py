@@ -20,6 +20,7 @@ Exit codes: 0 image written (with --compare: the same), 1 error (with
 """
 
 import contextlib
+import errno
 import math
 import os
 import re
@@ -117,6 +118,8 @@ def load_scene(filename, warn):
     except OSError as error:
         raise RayCasterError('cannot read %s: %s'
                              % (filename, error.strerror or error))
+    except ValueError as error:  # a name no file can have ("embedded null byte")
+        raise RayCasterError('cannot read %r: %s' % (filename, error))
 
 
 # ---------------------------------------------------------------- the output
@@ -130,6 +133,8 @@ def replacing(path):
     A symbolic link is followed to the file it names. A path that is not a
     regular file (/dev/stdout, a pipe) has nothing to keep: it is written
     directly. Raise OSError when the output cannot be written."""
+    if '\0' in path:
+        raise OSError(errno.EINVAL, 'a file name cannot hold a NUL character')
     target = os.path.realpath(path) if os.path.islink(path) else path
     if os.path.isdir(target):
         raise IsADirectoryError(21, 'Is a directory')

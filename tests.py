@@ -8,14 +8,19 @@ with fractions, or are the course's own reference images in samples/.
 
 import contextlib
 import decimal
+import errno
 import io
 import math
 import os
 import random
+import signal
 import subprocess
 import sys
+import struct
 import tempfile
+import time
 import unittest
+import zlib
 from fractions import Fraction
 
 import cast
@@ -547,15 +552,6 @@ class TestCast(unittest.TestCase, VectorAssertions):
                              self.EYE)
         self.assertColorAlmostEqual(seen, 0.0, 0.0, 1.0)
 
-    def test_channel_byte_clamps_both_ends(self):
-        # Each row: a channel value and its byte (value * 255, truncated).
-        rows = [(0.0, 0), (1.0, 255), (0.5, 127), (1.1, 255), (-0.5, 0),
-                (0.999, 254), (math.inf, 255), (-math.inf, 0), (math.nan, 0),
-                (1e308, 255)]
-        for value, expected in rows:
-            with self.subTest(value=value):
-                self.assertEqual(image.channel_byte(value), expected)
-
     def test_pixel_points_from_the_index(self):
         # The assignment's example: x -4 -2 0 2, y 2 0.
         xs, ys = cast.pixel_points(-4, 4, -2, 2, 4, 2)
@@ -565,11 +561,6 @@ class TestCast(unittest.TestCase, VectorAssertions):
         # while adding 0.1 eight times gives 0.7999999999999999.
         xs, _ = cast.pixel_points(0.0, 1.0, 0.0, 1.0, 10, 1)
         self.assertEqual(xs[8], 0.8)
-
-    def test_header_and_row_text(self):
-        self.assertEqual(image.p3_header(512, 384), 'P3\n512 384\n255\n')
-        self.assertEqual(image.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
-                         '255\n127\n0\n255\n0\n51\n')
 
     def test_cast_all_rays_writes_p3(self):
         out = io.StringIO()
@@ -644,6 +635,118 @@ class TestCast(unittest.TestCase, VectorAssertions):
         self.assertIn(None, next(culled.bins.rows(0, 1)))  # it does cull
         self.assertEqual(''.join(text for _, text in cast.cast_chunks(culled, image.rows_text, 1)),
                          ''.join(text for _, text in cast.cast_chunks(brute, image.rows_text, 1)))
+
+
+# ---------------------------------------------------------------- image
+
+def decode_png(data):
+    """Return (width, height, pixels) of an 8-bit RGB PNG, checking the
+    signature, every chunk's CRC and every row's filter byte (0): a small
+    reader written from the PNG specification for these tests."""
+    assert data[:8] == b'\x89PNG\r\n\x1a\n', 'signature'
+    position, chunks = 8, []
+    while position < len(data):
+        length, = struct.unpack('>I', data[position:position + 4])
+        kind = data[position + 4:position + 8]
+        body = data[position + 8:position + 8 + length]
+        crc, = struct.unpack('>I', data[position + 8 + length:position + 12 + length])
+        assert zlib.crc32(kind + body) & 0xffffffff == crc, 'CRC of %r' % kind
+        chunks.append((kind, body))
+        position += 12 + length
+    assert chunks[0][0] == b'IHDR' and chunks[-1] == (b'IEND', b'')
+    width, height, depth, colour, _, _, interlace = struct.unpack('>IIBBBBB',
+                                                                  chunks[0][1])
+    assert (depth, colour, interlace) == (8, 2, 0)
+    raw = zlib.decompress(b''.join(body for kind, body in chunks if kind == b'IDAT'))
+    stride = 1 + 3 * width
+    assert len(raw) == stride * height
+    assert all(raw[y * stride] == 0 for y in range(height)), 'filter bytes'
+    pixels = b''.join(raw[y * stride + 1:(y + 1) * stride] for y in range(height))
+    return width, height, pixels
+
+
+def ppm_values(path):
+    """Return (width, height, values) of a P3 file in the course layout."""
+    words = read_bytes(path).split()
+    return int(words[1]), int(words[2]), bytes(int(w) for w in words[4:])
+
+
+class TestImage(unittest.TestCase):
+    """Bytes of channels, the P3 text, PNG, reading PPM and comparing."""
+
+    def test_channel_byte_clamps_both_ends(self):
+        # Each row: a channel value and its byte (value * 255, truncated).
+        rows = [(0.0, 0), (1.0, 255), (0.5, 127), (1.1, 255), (-0.5, 0),
+                (0.999, 254), (math.inf, 255), (-math.inf, 0), (math.nan, 0),
+                (1e308, 255)]
+        for value, expected in rows:
+            with self.subTest(value=value):
+                self.assertEqual(image.channel_byte(value), expected)
+
+    def test_header_and_row_text(self):
+        self.assertEqual(image.p3_header(512, 384), 'P3\n512 384\n255\n')
+        self.assertEqual(image.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
+                         '255\n127\n0\n255\n0\n51\n')
+
+    def test_png_of_rows_decodes_to_the_same_bytes(self):
+        rows = [[(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)], [(0.0, 0.0, 0.0), (math.nan, 1.0, 0.999)]]
+        out = io.BytesIO()
+        writer = image.PngWriter(out, 2, 2)
+        writer.write(image.rows_png_data(rows[:1]))
+        writer.write(image.rows_png_data(rows[1:]))
+        writer.close()
+        self.assertEqual(decode_png(out.getvalue()),
+                         (2, 2, bytes([255, 127, 0, 255, 0, 51, 0, 0, 0, 0, 255, 254])))
+
+    def test_png_spans_several_idat_chunks(self):
+        # Noise does not compress: 200 x 200 x 3 bytes need two 64 KiB chunks.
+        rng = random.Random(5)
+        rows = [[(rng.random(), rng.random(), rng.random()) for _ in range(200)]
+                for _ in range(200)]
+        out = io.BytesIO()
+        writer = image.PngWriter(out, 200, 200)
+        writer.write(image.rows_png_data(rows))
+        writer.close()
+        self.assertGreater(out.getvalue().count(b'IDAT'), 1)
+        expected = bytes(image.channel_byte(v) for row in rows for p in row for v in p)
+        self.assertEqual(decode_png(out.getvalue()), (200, 200, expected))
+
+    def test_read_ppm_any_layout(self):
+        # Each row: the bytes of a file, its width and height, its pixels.
+        rows = [
+            (b'P3\n2 1\n255\n1\n2\n3\n4\n5\n6\n', 2, 1, [1, 2, 3, 4, 5, 6]),
+            (b'P3 1 2 255 1 2 3 4 5 6', 1, 2, [1, 2, 3, 4, 5, 6]),      # one line
+            (b'P3\n# made by hand\n2 1 # size\n255\n1 2 3\t4 5 6\n', 2, 1,
+             [1, 2, 3, 4, 5, 6]),                                       # comments
+            (b'P3\n1 1\n15\n15 0 1\n', 1, 1, [255, 0, 17]),          # max 15
+            (b'P6\n2 1\n255\n' + bytes([9, 8, 7, 6, 5, 4]), 2, 1, [9, 8, 7, 6, 5, 4]),
+            (b'P6\n1 1\n65535\n' + bytes([255, 255, 0, 0, 128, 0]), 1, 1,
+             [255, 0, 128]),                                            # 16 bits
+        ]
+        for data, width, height, pixels in rows:
+            with self.subTest(data=data):
+                self.assertEqual(image.read_ppm(data), (width, height, bytes(pixels)))
+
+    def test_read_ppm_refuses_what_is_not_an_image(self):
+        for data in (b'', b'hello', b'P3\n2 2\n255\n1 2 3\n', b'P3\n1 1\n255\n1 2 x\n',
+                     b'P3\n1 1\n255\n1 2 300\n', b'P6\n2 2\n255\n\x00',
+                     b'P3\n1 1\n0\n0 0 0\n', b'P5\n1 1\n255\n\x00'):
+            with self.subTest(data=data):
+                with self.assertRaises(image.ImageError):
+                    image.read_ppm(data)
+
+    def test_compare(self):
+        same = bytes([1, 2, 3, 4, 5, 6])
+        self.assertEqual(image.compare(same, same), (0, 0))
+        self.assertEqual(image.compare(same, bytes([1, 2, 3, 4, 5, 7])), (1, 1))
+        self.assertEqual(image.compare(same, bytes([0, 2, 3, 4, 9, 6])), (2, 4))
+
+    def test_difference_pixels(self):
+        # Equal pixels fade to light grey (192 + sum // 12); a differing one
+        # is red, 255 - difference // 2.
+        picture = image.difference_pixels(bytes([12, 12, 12, 0, 0, 0]),
+                                          bytes([12, 12, 12, 0, 100, 0]))
+        self.assertEqual(picture, bytes([195, 195, 195, 205, 0, 0]))
 
 
 # ---------------------------------------------------------------- stability
@@ -856,6 +959,36 @@ class TestStability(unittest.TestCase, VectorAssertions):
                      '1 0 0 1 %s 0.2 0 0 0.5' % second])
                 self.assertEqual(values[9:12], expected)
 
+    def test_fast_path_matches_teaching_path_on_extreme_values(self):
+        # Random scenes whose numbers are often extreme (1e308, 5e-324,
+        # -0.0, 1e154 whose square is near the top of the range): the fast
+        # path, culling included where it culls, must give the teaching
+        # path's bytes, and neither may raise.
+        rng = random.Random(31)
+        extremes = [0.0, -0.0, 1.0, -1.0, 0.5, 1e308, -1e308, 1e-308, 5e-324,
+                    -5e-324, 1e154, 1e-160, 1e8, -1e8, 14.0, 100.0]
+
+        def number():
+            return rng.choice(extremes) if rng.random() < 0.3 else rng.uniform(-20, 20)
+
+        deadline = time.monotonic() + 3
+        while time.monotonic() < deadline:
+            spheres = [Sphere(Point(number(), number(), number()), number(),
+                              Color(number(), number(), number()),
+                              Finish(number(), number(), number(), number()))
+                       for _ in range(rng.randrange(1, 9))]
+            args = ([number() for _ in range(4)] + [rng.randrange(1, 6), rng.randrange(1, 6)]
+                    + [Point(number(), number(), number()), spheres,
+                       Color(number(), number(), number()),
+                       Light(Point(number(), number(), number()),
+                             Color(number(), number(), number()))])
+            images = []
+            for teaching in (False, True):
+                out = io.StringIO()
+                cast.cast_all_rays(*args, out, jobs=1, teaching=teaching)
+                images.append(out.getvalue())
+            self.assertEqual(images[0], images[1], args)
+
     def test_grazing_rays_agree_between_paths(self):
         # Many rays close to the silhouette of a sphere, both paths alike.
         self.render_both(['0 0 0 1 1 1 1 0.2 0.4 0.5 0.05'],
@@ -1062,6 +1195,263 @@ class TestRayCaster(unittest.TestCase):
             code, errors = run_main([sample('sphere.in'), '-fish'] + SMALL_VIEW)
             self.assertEqual(code, 0)
             self.assertIn("'-fish'", errors)
+
+
+class TestRobustness(unittest.TestCase):
+    """Never lose an image, never show a traceback: output that cannot be
+    written, hostile input, sizes, signals, and a fuzz test."""
+
+    PREVIOUS = b'P3\n1 1\n255\n1\n2\n3\n'
+
+    def run_in_directory(self, argv, before=PREVIOUS):
+        """Return (exit code, standard error) of main(argv) in a new
+        directory holding image.ppm with the bytes before, and that
+        directory's files (name -> bytes) afterwards."""
+        with in_temporary_directory():
+            if before is not None:
+                with open('image.ppm', 'wb') as previous:
+                    previous.write(before)
+            code, errors = run_main(argv)
+            files = {}
+            for name in os.listdir('.'):
+                files[name] = read_bytes(name) if os.path.isfile(name) else None
+        return code, errors, files
+
+    def test_failed_write_keeps_the_previous_image_and_no_temporary(self):
+        # The disk fills up half way through the image.
+        calls = []
+        real = image.rows_text
+
+        def filling_up(rows):
+            calls.append(1)
+            if len(calls) == 2:
+                raise OSError(errno.ENOSPC, 'No space left on device')
+            return real(rows)
+
+        image.rows_text = filling_up
+        try:
+            code, errors, files = self.run_in_directory(
+                [sample('sphere.in'), '-view', '-10', '10', '-7.5', '7.5', '512', '64',
+                 '-j', '1'])
+        finally:
+            image.rows_text = real
+        self.assertEqual(code, 1)
+        self.assertEqual(errors, 'ray_caster: cannot write image.ppm: '
+                                 'No space left on device\n')
+        self.assertEqual(files, {'image.ppm': self.PREVIOUS})
+
+    def test_full_device_through_a_symlink(self):
+        with in_temporary_directory():
+            os.symlink('/dev/full', 'image.ppm')
+            code, errors = run_main([sample('sphere.in')] + SMALL_VIEW)
+            self.assertEqual(code, 1)
+            self.assertEqual(errors, 'ray_caster: cannot write image.ppm: '
+                                     'No space left on device\n')
+            self.assertEqual(os.readlink('image.ppm'), '/dev/full')
+            self.assertEqual(os.listdir('.'), ['image.ppm'])
+
+    def test_symlink_to_a_file_is_followed(self):
+        with in_temporary_directory():
+            with open('real.ppm', 'wb') as real:
+                real.write(self.PREVIOUS)
+            os.symlink('real.ppm', 'image.ppm')
+            self.assertEqual(run_main([sample('sphere.in')] + SMALL_VIEW)[0], 0)
+            self.assertTrue(os.path.islink('image.ppm'))
+            self.assertTrue(read_bytes('real.ppm').startswith(b'P3\n20 20\n'))
+
+    def test_directory_named_image_ppm(self):
+        code, errors, files = self.run_in_directory([sample('sphere.in')] + SMALL_VIEW,
+                                                    before=None)
+        self.assertEqual(code, 0)
+        with in_temporary_directory():
+            os.mkdir('image.ppm')
+            code, errors = run_main([sample('sphere.in')] + SMALL_VIEW)
+            self.assertEqual(code, 1)
+            self.assertEqual(errors, 'ray_caster: cannot write image.ppm: '
+                                     'Is a directory\n')
+            self.assertEqual(os.listdir('.'), ['image.ppm'])
+
+    def test_output_directory_missing(self):
+        code, errors, files = self.run_in_directory(
+            [sample('sphere.in'), '-o', 'no/such/place.ppm'] + SMALL_VIEW)
+        self.assertEqual(code, 1)
+        self.assertIn('cannot write no/such/place.ppm', errors)
+        self.assertEqual(errors.count('\n'), 1)
+        self.assertEqual(files, {'image.ppm': self.PREVIOUS})
+
+    def test_written_image_keeps_the_previous_permissions(self):
+        with in_temporary_directory():
+            with open('image.ppm', 'wb') as previous:
+                previous.write(self.PREVIOUS)
+            os.chmod('image.ppm', 0o640)
+            self.assertEqual(run_main([sample('sphere.in')] + SMALL_VIEW)[0], 0)
+            self.assertEqual(os.stat('image.ppm').st_mode & 0o777, 0o640)
+
+    def test_hostile_scene_files(self):
+        # Each row: the bytes of a scene, the exit code, and what standard
+        # error must say. Every one leaves a valid image or the old one.
+        valid = b'1.0 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05\n'
+        rng = random.Random(17)
+        rows = [
+            (bytes(rng.randrange(256) for _ in range(5000)), 0, 'malformed sphere on line 1 '),
+            (b'\xff\xfe1.0 1.0\n' + valid, 0, 'malformed sphere on line 1 '),
+            (valid.replace(b' ', b'\x00', 1) + valid, 0, 'malformed sphere on line 1 '),
+            (b'', 0, 'holds no spheres'),
+            (b'x\n' * 100000 + valid, 0, 'malformed sphere on line 100000 '),
+            (b'1 ' * 1000000 + b'\n' + valid, 0, 'malformed sphere on line 1 '),
+            (valid.replace(b'\n', b'\r\n') + valid.rstrip(), 0, ''),
+            (b'1.0 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 nan\n', 0, 'line 1 '),
+        ]
+        for data, expected_code, expected in rows:
+            with self.subTest(data=data[:40]):
+                with in_temporary_directory():
+                    with open('scene.in', 'wb') as scene:
+                        scene.write(data)
+                    code, errors = run_main(['scene.in', '-view', '-10', '10', '-7.5',
+                                             '7.5', '8', '6'])
+                    self.assertEqual(code, expected_code)
+                    self.assertNotIn('Traceback', errors)
+                    self.assertIn(expected, errors)
+                    self.assertTrue(read_bytes('image.ppm').startswith(b'P3\n8 6\n255\n'))
+
+    def test_sizes(self):
+        # Each row: width and height words and the size of the image.
+        rows = [('0', '0', (512, 384)), ('-5', '7', (512, 7)), ('2.5', '3', (512, 3)),
+                ('3', '1e400', (3, 384)), ('4.0', '2', (4, 2))]
+        for width, height, size in rows:
+            with self.subTest(width=width, height=height):
+                code, errors, files = self.run_in_directory(
+                    [sample('sphere.in'), '-view', '-1', '1', '-1', '1', width, height])
+                self.assertEqual(code, 0)
+                self.assertTrue(files['image.ppm'].startswith(
+                    ('P3\n%d %d\n' % size).encode()))
+
+    def test_absurd_size_is_refused_before_any_work(self):
+        # Not even the (missing) scene file is looked at.
+        code, errors, files = self.run_in_directory(
+            ['no-such-scene.in', '-view', '-10', '10', '-7.5', '7.5',
+             '100000000', '100000000'])
+        self.assertEqual(code, 2)
+        self.assertEqual(errors, 'ray_caster: a view of 100000000 x 100000000 pixels '
+                                 'is over the limit of 100,000,000 pixels\n')
+        self.assertEqual(files, {'image.ppm': self.PREVIOUS})
+
+    def start(self, directory, *argv):
+        """Start ray_caster.py in directory as a session of its own."""
+        return subprocess.Popen([sys.executable, os.path.join(HERE, 'ray_caster.py')]
+                                + list(argv), cwd=directory, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, start_new_session=True)
+
+    def interrupt(self, signum, group):
+        """Start a long render, signal it while its workers run, and check
+        the exit, the message and that nothing changed or stayed behind."""
+        with tempfile.TemporaryDirectory() as directory:
+            with open(os.path.join(directory, 'image.ppm'), 'wb') as previous:
+                previous.write(self.PREVIOUS)
+            scene = os.path.join(directory, 'bunny.in')
+            with open(scene, 'wb') as copy:
+                copy.write(read_bytes(sample('bunny_large.in')))
+            process = self.start(directory, scene, '-view', '-10', '10', '-7.5',
+                                 '7.5', '2048', '1536', '-j', '2')
+            time.sleep(1.0)
+            self.assertIsNone(process.poll(), 'the render ended too soon')
+            (os.killpg if group else os.kill)(process.pid, signum)
+            output, errors = process.communicate(timeout=30)
+            time.sleep(0.2)
+            left = [pid for pid in os.listdir('/proc') if pid.isdigit()
+                    and scene.encode() in _command_line(pid)]
+            return (process.returncode, errors, os.listdir(directory),
+                    read_bytes(os.path.join(directory, 'image.ppm')), left)
+
+    def test_ctrl_c_while_workers_run(self):
+        # A terminal sends SIGINT to the whole process group.
+        code, errors, names, kept, left = self.interrupt(signal.SIGINT, group=True)
+        self.assertEqual((code, errors), (130, b'interrupted\n'))
+        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
+        self.assertEqual(kept, self.PREVIOUS)
+        self.assertEqual(left, [])
+
+    def test_sigterm_while_workers_run(self):
+        code, errors, names, kept, left = self.interrupt(signal.SIGTERM, group=False)
+        self.assertEqual((code, errors), (143, b'terminated\n'))
+        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
+        self.assertEqual(kept, self.PREVIOUS)
+        self.assertEqual(left, [])
+
+    def test_fuzz(self):
+        # Scene files and flag lists mutated at random (fixed seeds): for
+        # every case the exit code is 0, 1 or 2, nothing escapes main, a
+        # success leaves a valid P3 of the size asked for, and a failure the
+        # previous image.
+        rng = random.Random(2024)
+        base = read_bytes(sample('sphere.in')) + read_bytes(sample('bunny_small.in'))[:3000]
+        values = ['0', '-1', '1.5', '7', 'nan', 'inf', '-inf', '1e400', '1e-400',
+                  '1e308', '-1e308', 'bob', '', '0x10', '1_0', '16', '3', '\x00', '-eye']
+        flags = [['-eye', '0', '0', '-14'], ['-light', '-100', '100', '-100', '1.5', '1.5', '1.5'],
+                 ['-ambient', '1', '1', '1'], ['-j', '1'], ['-q'], ['-fish', '2']]
+        deadline = time.monotonic() + 12
+        cases = 0
+        with in_temporary_directory():
+            while time.monotonic() < deadline:
+                cases += 1
+                data = bytearray(base)
+                for _ in range(rng.randrange(4)):
+                    kind = rng.randrange(5)
+                    at = rng.randrange(len(data) + 1)
+                    if kind == 0:
+                        data[at:at] = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 30)))
+                    elif kind == 1:
+                        del data[at:at + rng.randrange(1, 200)]
+                    elif kind == 2:
+                        data[at:at] = rng.choice(values).encode('latin-1') + b' '
+                    elif kind == 3:
+                        data[at:at] = data[:rng.randrange(200)]
+                    else:
+                        data = data[:at]
+                with open('scene.in', 'wb') as scene:
+                    scene.write(data)
+                argv = ['scene.in', '-view', '-10', '10', '-7.5', '7.5',
+                        rng.choice(['16', '8', '1', rng.choice(values)]),
+                        rng.choice(['12', '6', '1', rng.choice(values)])]
+                for flag in rng.sample(flags, rng.randrange(len(flags) + 1)):
+                    flag = list(flag)
+                    if rng.random() < 0.5 and len(flag) > 1:
+                        flag[rng.randrange(1, len(flag))] = rng.choice(values)
+                    if rng.random() < 0.2:
+                        flag = flag[:rng.randrange(len(flag) + 1)]
+                    argv += flag * rng.choice([1, 1, 2])
+                if rng.random() < 0.1:
+                    argv = rng.sample(argv, len(argv))
+                with open('image.ppm', 'wb') as previous:
+                    previous.write(self.PREVIOUS)
+                try:
+                    code, errors = run_main(argv)
+                except BaseException as error:  # a traceback, for a user
+                    self.fail('%r escaped main for %r' % (error, argv))
+                self.assertIn(code, (0, 1, 2), argv)
+                self.assertNotIn('Traceback', errors)
+                written = read_bytes('image.ppm')
+                if code != 0:
+                    self.assertEqual(written, self.PREVIOUS, argv)
+                    continue
+                settings = commandline.parse_arguments(argv)
+                words = written.split()
+                width, height = settings.view[4:]
+                self.assertEqual(words[:4], [b'P3', b'%d' % width, b'%d' % height, b'255'])
+                numbers = [int(word) for word in words[4:]]
+                self.assertEqual(len(numbers), width * height * 3, argv)
+                self.assertTrue(all(0 <= n <= 255 for n in numbers), argv)
+                self.assertEqual(sorted(os.listdir('.')), ['image.ppm', 'scene.in'])
+        self.assertGreater(cases, 50)
+
+
+def _command_line(pid):
+    """Return the command line of process pid, or b'' when it is gone."""
+    try:
+        with open('/proc/%s/cmdline' % pid, 'rb') as stream:
+            return stream.read()
+    except OSError:
+        return b''
 
 
 def self_render_small():
