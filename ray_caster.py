@@ -278,13 +278,14 @@ def read_image(path):
         raise RayCasterError('%s: %s' % (path, error))
 
 
-def compare_images(settings, say):
-    """Compare the two images settings names; return the exit code."""
+def compare_images(settings, say, warn):
+    """Compare the two images settings names, saying the result and warning
+    of errors; return the exit code."""
     first, second = settings.compare
     try:
         (w1, h1, a), (w2, h2, b) = read_image(first), read_image(second)
     except RayCasterError as error:
-        say('ray_caster: %s' % error)
+        warn('ray_caster: %s' % error)
         return EXIT_USAGE
     if (w1, h1) != (w2, h2):
         say('the sizes differ: %s is %d x %d, %s is %d x %d'
@@ -306,8 +307,8 @@ def compare_images(settings, say):
                     stream.write(image.p3_header(w1, h1).encode('ascii'))
                     stream.write(''.join('%d\n' % v for v in picture).encode('ascii'))
         except OSError as error:
-            say('ray_caster: cannot write %s: %s'
-                % (settings.output, error.strerror or error))
+            warn('ray_caster: cannot write %s: %s'
+                 % (settings.output, error.strerror or error))
             return EXIT_USAGE
     return EXIT_OK if pixels == 0 else EXIT_ERROR
 
@@ -328,7 +329,7 @@ def run(argv, warn):
     for warning in settings.warnings:
         warn('ray_caster: ' + warning)
     if settings.mode == 'compare':
-        return compare_images(settings, print)
+        return compare_images(settings, print, warn)
     try:
         spheres = load_scene(settings.filename, warn)
         if not spheres:

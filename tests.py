@@ -1454,6 +1454,131 @@ def _command_line(pid):
         return b''
 
 
+class TestUserInterface(unittest.TestCase):
+    """-o and PNG, --compare, --help, the progress line and the summary."""
+
+    def test_png_output_has_the_course_pixels(self):
+        with in_temporary_directory():
+            code, errors = run_main([sample('casting_test', 'part5.in'), '-o', 'part5.PNG'])
+            self.assertEqual((code, errors), (0, ''))
+            self.assertEqual(os.listdir('.'), ['part5.PNG'])
+            self.assertEqual(decode_png(read_bytes('part5.PNG')),
+                             ppm_values(sample('casting_test', 'part5.ppm')))
+
+    def test_other_names_get_p3(self):
+        with in_temporary_directory():
+            self.assertEqual(run_main([sample('casting_test', 'part5.in'), '-o',
+                                       'part5.txt'] + SMALL_VIEW), (0, ''))
+            self.assertEqual(read_bytes('part5.txt'),
+                             read_bytes(sample('casting_test', 'part5_small.ppm')))
+
+    def compare(self, first, second, *more):
+        """Return (exit code, standard output, standard error) of
+        --compare on two images given as bytes."""
+        with in_temporary_directory():
+            with open('a.ppm', 'wb') as a, open('b.ppm', 'wb') as b:
+                a.write(first)
+                b.write(second)
+            out, errors = io.StringIO(), io.StringIO()
+            with contextlib.redirect_stdout(out), contextlib.redirect_stderr(errors):
+                code = ray_caster.main(['--compare', 'a.ppm', 'b.ppm'] + list(more))
+            pictures = {name: read_bytes(name) for name in os.listdir('.')
+                        if name not in ('a.ppm', 'b.ppm')}
+        return code, out.getvalue(), errors.getvalue(), pictures
+
+    def test_compare_identical(self):
+        course = read_bytes(sample('casting_test', 'part5_small.ppm'))
+        # the same pixels in P6 and in one line of P3 are still identical
+        as_p6 = b'P6 20 20 255\n' + ppm_values(sample('casting_test', 'part5_small.ppm'))[2]
+        self.assertEqual(self.compare(course, as_p6)[:3], (0, 'identical: 20 x 20\n', ''))
+
+    def test_compare_off_by_one(self):
+        course = read_bytes(sample('casting_test', 'part5_small.ppm'))
+        words = course.split(b'\n')
+        words[4 + 3 * 45] = b'%d' % (int(words[4 + 3 * 45]) ^ 1)  # one channel, by 1
+        code, out, errors, pictures = self.compare(course, b'\n'.join(words), '-o', 'd.png')
+        self.assertEqual((code, out, errors),
+                         (1, '20 x 20: 1 pixel differ, largest channel difference 1\n', ''))
+        width, height, pixels = decode_png(pictures['d.png'])
+        self.assertEqual((width, height), (20, 20))
+        reds = [i // 3 for i in range(0, len(pixels), 3) if pixels[i + 1] == 0]
+        self.assertEqual(reds, [45])
+
+    def test_compare_different_sizes(self):
+        code, out, errors, pictures = self.compare(
+            read_bytes(sample('casting_test', 'part5_small.ppm')),
+            read_bytes(sample('casting_test', 'part4.ppm')))
+        self.assertEqual(code, 1)
+        self.assertIn('the sizes differ', out)
+        self.assertIn('20 x 20', out)
+        self.assertIn('512 x 384', out)
+
+    def test_compare_unreadable(self):
+        code, out, errors, pictures = self.compare(b'not an image', b'P3 1 1 255 0 0 0')
+        self.assertEqual(code, 2)
+        self.assertEqual(errors, 'ray_caster: a.ppm: not a PPM image (P3 or P6)\n')
+        self.assertEqual(run_main(['--compare', 'only-one.ppm'])[0], 2)
+
+    def test_help(self):
+        for flag in ('-h', '--help'):
+            with self.subTest(flag=flag):
+                out = io.StringIO()
+                with contextlib.redirect_stdout(out):
+                    code = ray_caster.main([sample('sphere.in'), flag])
+                self.assertEqual(code, 0)
+                text = out.getvalue()
+                self.assertTrue(text.startswith(commandline.USAGE))
+                for word in ('-eye', '-view', '-light', '-ambient', '-o', '-j', '-q',
+                             '--compare', '(0 0 -14)', '(-10 10 -7.5 7.5 512 384)',
+                             '(-100 100 -100 1.5 1.5 1.5)', '(1 1 1)', '130', '143'):
+                    self.assertIn(word, text)
+
+    def test_no_progress_when_not_a_terminal(self):
+        # A render of over a second with standard error a pipe: not a byte.
+        with tempfile.TemporaryDirectory() as directory:
+            done = subprocess.run([sys.executable, os.path.join(HERE, 'ray_caster.py'),
+                                   sample('bunny_large.in'), '-view', '-10', '10',
+                                   '-7.5', '7.5', '1024', '768'],
+                                  cwd=directory, stderr=subprocess.PIPE)
+        self.assertEqual((done.returncode, done.stderr), (0, b''))
+
+    def on_terminal(self, *flags):
+        """Return what a render of over a second writes to a terminal."""
+        import pty
+        master, slave = pty.openpty()
+        with tempfile.TemporaryDirectory() as directory:
+            process = subprocess.Popen(
+                [sys.executable, os.path.join(HERE, 'ray_caster.py'),
+                 sample('bunny_large.in'), '-view', '-10', '10', '-7.5', '7.5',
+                 '1400', '1050'] + list(flags), cwd=directory, stderr=slave)
+            os.close(slave)
+            seen = b''
+            while True:
+                try:
+                    more = os.read(master, 4096)
+                except OSError:  # the terminal closed: the program ended
+                    break
+                if not more:
+                    break
+                seen += more
+            process.wait()
+            os.close(master)
+        self.assertEqual(process.returncode, 0)
+        return seen.decode()
+
+    def test_progress_and_summary_on_a_terminal(self):
+        seen = self.on_terminal()
+        self.assertRegex(seen, r'\rrendering +\d+%  \d+/1050 rows  0:\d\d elapsed, '
+                               r'about \d+:\d\d left')
+        # The line is cleared, then one summary line follows.
+        last = seen.rsplit('\r\x1b[K', 1)[1]
+        self.assertRegex(last, r'^wrote image.ppm: 1400 x 1050, 8171 spheres, '
+                               r'[0-9.]+ s\r?\n$')
+
+    def test_quiet_on_a_terminal(self):
+        self.assertEqual(self.on_terminal('-q'), '')
+
+
 def self_render_small():
     """Return the teaching path's image of the malformed sample's two valid
     spheres (those of sphere.in) in the small view."""
