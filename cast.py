@@ -9,6 +9,7 @@ L_dir the unit vector from p_e to the light, V_dir the unit vector from the
 eye to p_e. Colours are floats; they become 0..255 only in the image writer.
 """
 
+import contextlib
 import os
 import signal
 import sys
@@ -140,10 +141,6 @@ _SAFE_SQUARE = 2.2250738585072014e-308  # as in vector_math
 
 _FEW_SPHERES = 4
 
-# Far above the smallest normal float (2.2e-308): quotients of numbers this
-# far apart cannot round to zero.
-_TINY = 1e-300
-_HUGE = 1e300
 
 
 class ScenePlan:
@@ -162,8 +159,22 @@ class ScenePlan:
         self.light_color = (light.color.r, light.color.g, light.color.b)
         # A sphere of radius 0 is never hit: it is left out here.
         kept = [s for s in sphere_list if s.radius * s.radius > 0.0]
-        cull = cull and _within_culling_range(
+        tame = _within_culling_range(
             (min_x, max_x, min_y, max_y) + self.eye + self.light, kept)
+        cull = cull and tame
+        # Shadow rays: in a tame scene |q| <= 1e76 and a is 1 (L_dir is a
+        # unit vector), so b > 1e-300 and c > 1e-150 keep q/a and c/q off
+        # zero; elsewhere the early out is not taken.
+        self.heading_away = (1e-300, 1e-150) if tame else (inf, inf)
+        # Colour products can reach nan (inf * 0) only with factors over
+        # 1e100; then a nan pixel goes to cast_ray.
+        self.careful = not all(
+            abs(v) <= 1e100 for v in (color.r, color.g, color.b, light.color.r,
+                                      light.color.g, light.color.b))
+        self.careful = self.careful or not all(
+            abs(v) <= 1e100 for s in kept
+            for v in (s.color.r, s.color.g, s.color.b, s.finish.ambient,
+                      s.finish.diffuse, s.finish.specular))
         compiled = [_compile_sphere(s, eye_point, color, light) for s in kept]
         self.primary = [p for p, _ in compiled]
         self.shadow = [s for _, s in compiled]
@@ -233,6 +244,10 @@ def fast_rows(plan, start, stop):
     ex, ey, ez = plan.eye
     dz = 0.0 - ez
     dz_dz = dz * dz
+    light_buffer = plan.light_buffer
+    every_sphere = (plan.shadow,)
+    away_b, away_c = plan.heading_away
+    careful = plan.careful
     lx, ly, lz = plan.light
     light_r, light_g, light_b = plan.light_color
     white = BACKGROUND
@@ -313,8 +328,50 @@ def fast_rows(plan, start, stop):
                 light_distance = length_vector(Vector(tx, ty, tz))
                 ux, uy, uz = _unit(tx, ty, tz)
             l_dot_n = nx * ux + ny * uy + nz * uz
-            if l_dot_n > 0.0 and not _blocked(plan, pex, pey, pez, ux, uy, uz,
-                                              light_distance):
+            blocked = not l_dot_n > 0.0
+            # in_shadow over sphere_intersection_t
+            a = ux * ux + uy * uy + uz * uz
+            if not blocked and a > 0.0:
+                groups = (every_sphere if light_buffer is None else
+                          light_buffer.candidates(pex, pey, pez) or every_sphere)
+                for group in groups:
+                    for sx, sy, sz, radius_squared in group:
+                        fx, fy, fz = pex - sx, pey - sy, pez - sz
+                        b_s = fx * ux + fy * uy + fz * uz
+                        c_s = (fx * fx + fy * fy + fz * fz) - radius_squared
+                        if b_s > away_b and c_s > away_c:
+                            # From outside (c > 0), heading away from the
+                            # centre (b > 0): both roots are negative, and
+                            # the plan's thresholds keep c/q and q/a from
+                            # rounding to zero. As computed, no hit.
+                            continue
+                        k = b_s / a
+                        qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
+                        discriminant = radius_squared - (qx * qx + qy * qy
+                                                         + qz * qz)
+                        if discriminant < 0.0:
+                            continue
+                        root = sqrt(a * discriminant)
+                        q = -(b_s + root) if b_s >= 0.0 else root - b_s
+                        if q == 0.0:
+                            t = 0.0
+                        else:
+                            near, far = c_s / q, q / a
+                            if far < near:
+                                near, far = far, near
+                            if near >= 0.0:
+                                t = near
+                            elif far >= 0.0:
+                                t = far
+                            else:
+                                continue
+                        if _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
+                                     (pez + uz * t) - pez) < light_distance:
+                            blocked = True
+                            break
+                    if blocked:
+                        break
+            if not blocked:
                 r += l_dot_n * light_r * surface_r * diffuse
                 g += l_dot_n * light_g * surface_g * diffuse
                 b += l_dot_n * light_b * surface_b * diffuse
@@ -336,7 +393,7 @@ def fast_rows(plan, start, stop):
                         r += specular_r * highlight
                         g += specular_g * highlight
                         b += specular_b * highlight
-            if r != r or g != g or b != b:
+            if careful and (r != r or g != g or b != b):
                 # A colour overflowed into nan (inf * 0): cast_ray's
                 # utility.product knows better, and so few pixels go there
                 # that its cost does not matter.
@@ -352,53 +409,6 @@ def _cast_ray_pixel(plan, dx, dy, dz):
     seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
                     light, eye_point)
     return seen.r, seen.g, seen.b
-
-
-def _blocked(plan, px, py, pz, ux, uy, uz, light_distance):
-    """Return what in_shadow returns for p_e = (px, py, pz), the unit
-    L_dir = (ux, uy, uz) and the distance to the light, with
-    sphere_intersection_t written out inline, trying only the spheres the
-    light buffer names."""
-    a = ux * ux + uy * uy + uz * uz
-    if not a > 0.0:
-        return False
-    groups = (None if plan.light_buffer is None
-              else plan.light_buffer.candidates(px, py, pz))
-    for group in groups or (plan.shadow,):
-        for cx, cy, cz, radius_squared in group:
-            fx, fy, fz = px - cx, py - cy, pz - cz
-            b = fx * ux + fy * uy + fz * uz
-            c = (fx * fx + fy * fy + fz * fz) - radius_squared
-            if (0.0 < b < _HUGE and c > 0.0 and radius_squared < _HUGE
-                    and b > _TINY * a and c > _TINY * (b + a + radius_squared)):
-                # From outside, heading away from the centre: both roots are
-                # negative, and since b <= |q| <= b + sqrt(a r**2) <=
-                # b + a + r**2 (a is about 1), neither c/q nor q/a can round
-                # to zero nor q overflow. As computed, no hit.
-                continue
-            k = b / a
-            qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
-            discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
-            if discriminant < 0.0:
-                continue
-            root = sqrt(a * discriminant)
-            q = -(b + root) if b >= 0.0 else root - b
-            if q == 0.0:
-                t = 0.0
-            else:
-                near, far = c / q, q / a
-                if far < near:
-                    near, far = far, near
-                if near >= 0.0:
-                    t = near
-                elif far >= 0.0:
-                    t = far
-                else:
-                    continue
-            if _distance((px + ux * t) - px, (py + uy * t) - py,
-                         (pz + uz * t) - pz) < light_distance:
-                return True
-    return False
 
 
 def _distance(x, y, z):
@@ -421,7 +431,6 @@ def _unit(x, y, z):
 # smaller than two chunks is rendered in this process.
 _CHUNK_PIXELS = 8192
 
-_worker_plan = None  # the plan, in a worker process
 
 
 def cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye_point,
@@ -450,38 +459,109 @@ def cast_chunks(plan, encode, jobs=None):
     rows, in order, rendered by jobs processes (None: one per core).
 
     encode (rows_text or rows_png_data) runs where the rows are rendered.
-    This process renders every jobs-th block itself while jobs - 1 workers
-    render the others, so that no core waits."""
+    Block n is rendered by process n % jobs: this one renders its share
+    while forked workers render theirs and send them back through pipes.
+    A worker that dies leaves its blocks to this process."""
     rows_per_chunk = max(1, _CHUNK_PIXELS // max(1, plan.width))
-    chunks = [(start, min(start + rows_per_chunk, plan.height), encode)
+    chunks = [(start, min(start + rows_per_chunk, plan.height))
               for start in range(0, plan.height, rows_per_chunk)]
     jobs = min(available_cores() if jobs is None else jobs, len(chunks))
-    if jobs <= 1:
-        for chunk in chunks:
-            yield chunk[1], _chunk_data(plan, *chunk)
-        return
-    import multiprocessing  # only here: it costs an import on every run
-    method = 'fork' if 'fork' in multiprocessing.get_all_start_methods() else None
-    context = multiprocessing.get_context(method)
-    mine = set(range(0, len(chunks), jobs))
-    theirs = [chunk for number, chunk in enumerate(chunks) if number not in mine]
-    # Workers ignore Ctrl-C (the parent handles it) and die quietly on
-    # SIGTERM; they take these from the parent at fork, before any signal
-    # could find them with the parent's handlers.
-    previous = (signal.signal(signal.SIGINT, signal.SIG_IGN),
-                signal.signal(signal.SIGTERM, signal.SIG_DFL))
+    if not hasattr(os, 'fork'):
+        jobs = 1
+    workers = _fork_workers(plan, chunks, jobs, encode) if jobs > 1 else []
     try:
-        pool = context.Pool(jobs - 1, initializer=_start_worker,
-                            initargs=(plan,))
+        for number, (start, stop) in enumerate(chunks):
+            worker = workers[number % jobs - 1] if number % jobs else None
+            data = worker.receive() if worker else None
+            if data is None:
+                data = encode(list(fast_rows(plan, start, stop)))
+            yield stop, data
     finally:
-        signal.signal(signal.SIGINT, previous[0])
-        signal.signal(signal.SIGTERM, previous[1])
-    with pool:
-        results = pool.imap(_worker_chunk_data, theirs)
-        for number, chunk in enumerate(chunks):
-            data = (_chunk_data(plan, *chunk) if number in mine
-                    else next(results))
-            yield chunk[1], data
+        for worker in workers:
+            worker.stop()
+
+
+class _Worker:
+    """A forked process that renders every jobs-th block of rows from its
+    first and writes each, encoded, to a pipe: a kind byte (b's' for text,
+    b'b' for bytes), eight bytes of length, the data."""
+
+    def __init__(self, plan, chunks, first, jobs, encode):
+        read_end, write_end = os.pipe()
+        # The worker ignores Ctrl-C (its parent handles it) and dies quietly
+        # on SIGTERM; it has these from the fork on.
+        previous = _set_signals(signal.SIG_IGN, signal.SIG_DFL)
+        self.pid = None
+        try:
+            self.pid = os.fork()
+        finally:
+            if self.pid != 0 and previous[0] is not None:
+                _set_signals(*previous)
+        if self.pid == 0:
+            os.close(read_end)
+            status = 1
+            try:
+                with os.fdopen(write_end, 'wb') as pipe:
+                    for start, stop in chunks[first::jobs]:
+                        data = encode(list(fast_rows(plan, start, stop)))
+                        kind = b's' if isinstance(data, str) else b'b'
+                        if kind == b's':
+                            data = data.encode('ascii')
+                        pipe.write(kind + len(data).to_bytes(8, 'big') + data)
+                status = 0
+            except BaseException:  # a closed pipe or a signal: just stop
+                pass
+            finally:
+                os._exit(status)
+        os.close(write_end)
+        self.pipe = os.fdopen(read_end, 'rb')
+        self.alive = True
+
+    def receive(self):
+        """Return the next block, or None when the worker is gone."""
+        if not self.alive:
+            return None
+        head = self.pipe.read(9)
+        size = int.from_bytes(head[1:], 'big') if len(head) == 9 else -1
+        data = self.pipe.read(size) if size >= 0 else b''
+        if len(data) != size:
+            self.stop()
+            return None
+        return data.decode('ascii') if head[:1] == b's' else data
+
+    def stop(self):
+        """End the worker, if it runs, and reap it."""
+        if self.alive:
+            self.alive = False
+            self.pipe.close()
+            with contextlib.suppress(OSError):
+                os.kill(self.pid, signal.SIGTERM)
+        with contextlib.suppress(OSError):
+            os.waitpid(self.pid, 0)
+            self.pid = None
+
+
+def _fork_workers(plan, chunks, jobs, encode):
+    """Return jobs - 1 workers for blocks 1.. of every jobs."""
+    workers = []
+    try:
+        for first in range(1, jobs):
+            workers.append(_Worker(plan, chunks, first, jobs, encode))
+    except BaseException:
+        for worker in workers:
+            worker.stop()
+        raise
+    return workers
+
+
+def _set_signals(interrupt, terminate):
+    """Set the SIGINT and SIGTERM handlers; return the previous ones (None
+    outside the main thread, where they cannot be set)."""
+    try:
+        return (signal.signal(signal.SIGINT, interrupt),
+                signal.signal(signal.SIGTERM, terminate))
+    except ValueError:
+        return None, None
 
 
 def available_cores():
@@ -489,19 +569,3 @@ def available_cores():
     if hasattr(os, 'sched_getaffinity'):
         return len(os.sched_getaffinity(0))
     return os.cpu_count() or 1
-
-
-def _chunk_data(plan, start, stop, encode):
-    """Return encode of the rows start..stop-1."""
-    return encode(list(fast_rows(plan, start, stop)))
-
-
-def _start_worker(plan):
-    """Keep the plan in a new worker."""
-    global _worker_plan
-    _worker_plan = plan
-
-
-def _worker_chunk_data(chunk):
-    """Return the encoded rows of a chunk, in a worker."""
-    return _chunk_data(_worker_plan, *chunk)
