@@ -275,20 +275,9 @@ def fast_rows(plan, start, stop):
                 discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
                 if discriminant < 0.0:
                     continue
-                root = sqrt(a * discriminant)
-                q = -(b + root) if b >= 0.0 else root - b
-                if q == 0.0:
-                    t = 0.0
-                else:
-                    near, far = c / q, q / a
-                    if far < near:
-                        near, far = far, near
-                    if near >= 0.0:
-                        t = near
-                    elif far >= 0.0:
-                        t = far
-                    else:
-                        continue
+                t = _nearest_root(a, b, c, discriminant)
+                if t is None:
+                    continue
                 px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
                 if hit is None:
                     # The first hit needs no distance unless another follows.
@@ -351,20 +340,9 @@ def fast_rows(plan, start, stop):
                                                          + qz * qz)
                         if discriminant < 0.0:
                             continue
-                        root = sqrt(a * discriminant)
-                        q = -(b_s + root) if b_s >= 0.0 else root - b_s
-                        if q == 0.0:
-                            t = 0.0
-                        else:
-                            near, far = c_s / q, q / a
-                            if far < near:
-                                near, far = far, near
-                            if near >= 0.0:
-                                t = near
-                            elif far >= 0.0:
-                                t = far
-                            else:
-                                continue
+                        t = _nearest_root(a, b_s, c_s, discriminant)
+                        if t is None:
+                            continue
                         if _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
                                      (pez + uz * t) - pez) < light_distance:
                             blocked = True
@@ -409,6 +387,23 @@ def _cast_ray_pixel(plan, dx, dy, dz):
     seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
                     light, eye_point)
     return seen.r, seen.g, seen.b
+
+
+def _nearest_root(a, b, c, discriminant):
+    """Return what sphere_intersection_t returns once its discriminant is
+    found >= 0: the smallest root t >= 0 or None (floats only)."""
+    root = sqrt(a * discriminant)
+    q = -(b + root) if b >= 0.0 else root - b
+    if q == 0.0:
+        return 0.0
+    near, far = c / q, q / a
+    if far < near:
+        near, far = far, near
+    if near >= 0.0:
+        return near
+    if far >= 0.0:
+        return far
+    return None
 
 
 def _distance(x, y, z):

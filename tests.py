@@ -376,6 +376,21 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
         self.assertEqual((point.x, point.y, point.z), (1, 2, number('2.5')))
         self.assertIsInstance(point.z, number)
 
+    def test_sphere_intersection_t(self):
+        # The parameter itself: from (0, 0, -5) along <0, 0, 2> the unit
+        # sphere is met at z = -1, t = 2; from inside at t = 0.5 (z = +1).
+        sphere = plain_sphere(0.0, 0.0, 0.0, 1.0)
+        t = collisions.sphere_intersection_t(
+            Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 0.0, 2.0)), sphere)
+        self.assertAlmostEqual(t, 2.0)
+        t = collisions.sphere_intersection_t(
+            Ray(Point(0.0, 0.0, 0.0), Vector(0.0, 0.0, 2.0)), sphere)
+        self.assertAlmostEqual(t, 0.5)
+        # a double root at 0: starting on the surface, grazing it
+        t = collisions.sphere_intersection_t(
+            Ray(Point(1.0, 0.0, 0.0), Vector(0.0, 0.0, 1.0)), sphere)
+        self.assertEqual(t, 0.0)
+
     def test_find_intersection_points_in_list_order(self):
         near = plain_sphere(0.0, 0.0, 0.0, 1.0)
         far = plain_sphere(0.0, 0.0, 10.0, 1.0)
@@ -466,6 +481,65 @@ class TestCast(unittest.TestCase, VectorAssertions):
     def sphere(self, specular=0.5, roughness=0.5):
         return plain_sphere(0.0, 0.0, 0.0, 1.0, color=(0.8, 0.4, 0.2),
                             finish=(0.5, 0.25, specular, roughness))
+
+    def test_nearest_intersection(self):
+        a, b = plain_sphere(0.0, 0.0, 0.0, 1.0), plain_sphere(0.0, 0.0, 5.0, 1.0)
+        origin = Point(0.0, 0.0, -5.0)
+        # distances 4 and 9: the first; in the other order, still a
+        pairs = [(a, Point(0.0, 0.0, -1.0)), (b, Point(0.0, 0.0, 4.0))]
+        self.assertIs(cast.nearest_intersection(pairs, origin)[0], a)
+        self.assertIs(cast.nearest_intersection(pairs[::-1], origin)[0], a)
+        # equal distances: the first in the list
+        tie = [(b, Point(0.0, 3.0, -1.0)), (a, Point(0.0, -3.0, -1.0))]
+        self.assertIs(cast.nearest_intersection(tie, origin)[0], b)
+        self.assertIsNone(cast.nearest_intersection([], origin))
+
+    def test_in_shadow(self):
+        # From (0, 0, -1.01) toward the light 5 away along <0, 0.6, -0.8>:
+        # a sphere at t = 2.5 blocks, one at t = 7.5 (past the light) or
+        # beside the path does not.
+        p_e, l_dir = Point(0.0, 0.0, -1.01), Vector(0.0, 0.6, -0.8)
+        light = Point(0.0, 3.0, -5.01)
+        rows = [([plain_sphere(0.0, 1.5, -3.01, 0.5)], True),
+                ([plain_sphere(0.0, 4.5, -7.01, 0.5)], False),
+                ([plain_sphere(3.0, 1.5, -3.01, 0.5)], False),
+                ([], False)]
+        for spheres, expected in rows:
+            with self.subTest(spheres=spheres):
+                self.assertIs(cast.in_shadow(p_e, l_dir, light, spheres), expected)
+
+    def test_specular_highlight(self):
+        # The scene of the class comment: intensity 0.8; roughness 0.5
+        # gives 0.8 ** 2 = 0.64, roughness 0.25 gives 0.8 ** 4 = 0.4096.
+        normal, l_dir = Vector(0.0, 0.0, -1.0), Vector(0.0, 0.6, -0.8)
+        p_e = Point(0.0, 0.0, -1.01)
+        for roughness, expected in ((0.5, 0.64), (0.25, 0.4096), (0.0, 0.0)):
+            with self.subTest(roughness=roughness):
+                self.assertAlmostEqual(cast.specular_highlight(
+                    l_dir, 0.8, normal, self.EYE, p_e, roughness), expected)
+        # seen from behind the surface: intensity -0.8, no highlight
+        self.assertEqual(cast.specular_highlight(l_dir, 0.8, normal, Point(0.0, 0.0, 5.0),
+                                                 p_e, 0.5), 0)
+
+    def test_omissions_move_no_pixel(self):
+        # Each scene exercises one thing the plan leaves out: a sphere no
+        # primary ray reaches (behind the eye), specular 0 (no highlight
+        # computed), roughness 0, radius 0, few spheres (no light buffer),
+        # many (light buffer), the shadow early out (every lit point).
+        scenes = {
+            'behind the eye': ['0 0 -30 3 1 0 0 0.2 0.4 0.5 0.05', '0 0 5 3 0 1 0 0.2 0.4 0.5 0.05'],
+            'specular 0': ['0 0 0 3 1 1 1 0.2 0.4 0 0.05'],
+            'roughness 0': ['0 0 0 3 1 1 1 0.2 0.4 0.5 0'],
+            'radius 0': ['0 0 0 0 1 1 1 0.2 0.4 0.5 0.05', '0 1 0 2 1 1 1 0.2 0.4 0.5 0.05'],
+            'many spheres': ['%d %d %d 0.8 0.5 0.5 1 0.2 0.4 0.5 0.05' % (x, y, z)
+                             for x in (-4, 0, 4) for y in (-3, 0, 3) for z in (0, 6)],
+        }
+        for name, lines in scenes.items():
+            with self.subTest(scene=name):
+                spheres = [ray_caster.sphere_from_line(line) for line in lines]
+                self.assertEqual(self.render(spheres, view=(-10.0, 10.0, -7.5, 7.5, 64, 48)),
+                                 self.render(spheres, view=(-10.0, 10.0, -7.5, 7.5, 64, 48),
+                                             teaching=True))
 
     def test_miss_is_white(self):
         ray = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 1.0, 0.0))
@@ -1297,7 +1371,7 @@ class TestRobustness(unittest.TestCase):
             (b'\xff\xfe1.0 1.0\n' + valid, 0, 'malformed sphere on line 1 '),
             (valid.replace(b' ', b'\x00', 1) + valid, 0, 'malformed sphere on line 1 '),
             (b'', 0, 'holds no spheres'),
-            (b'x\n' * 100000 + valid, 0, 'malformed sphere on line 100000 '),
+            (b'x\n' * 1000000 + valid, 0, 'malformed sphere on line 1000000 '),
             (b'1 ' * 1000000 + b'\n' + valid, 0, 'malformed sphere on line 1 '),
             (valid.replace(b'\n', b'\r\n') + valid.rstrip(), 0, ''),
             (b'1.0 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 nan\n', 0, 'line 1 '),
