@@ -4,6 +4,10 @@ cast_ray is the readable teaching path: it follows the assignment's light
 model (ambient, diffuse with shadows, specular) one Point and Vector at a
 time. cast_all_rays casts one ray per pixel and writes a P3 image.
 
+Beside it, the fast path: ScenePlan compiles a scene once into flat tuples,
+fast_rows renders rows with the very float operations of cast_ray, and
+cast_chunks spreads blocks of rows over forked worker processes.
+
 Key: N is the unit normal at the hit, p_e the hit moved 0.01 along N,
 L_dir the unit vector from p_e to the light, V_dir the unit vector from the
 eye to p_e. Colours are floats; they become 0..255 only in the image writer.
@@ -141,12 +145,15 @@ _SAFE_SQUARE = 2.2250738585072014e-308  # as in vector_math
 
 _FEW_SPHERES = 4
 
+# Colour products can reach nan (inf * 0) only with factors beyond this.
+_COLOUR_RANGE = 1e100
 
 
 class ScenePlan:
     """A scene compiled for the fast renderer: the view, the eye, the light,
-    and for each sphere three tuples of floats (see _compile_sphere). With
-    cull=False every ray tries every sphere (to check the culling)."""
+    and for each sphere two tuples of floats (see _compile_sphere), with the
+    culling structures. With cull=False every ray tries every sphere (to
+    check the culling)."""
 
     def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
                  sphere_list, color, light, cull=True):
@@ -166,13 +173,14 @@ class ScenePlan:
         # unit vector), so b > 1e-300 and c > 1e-150 keep q/a and c/q off
         # zero; elsewhere the early out is not taken.
         self.heading_away = (1e-300, 1e-150) if tame else (inf, inf)
-        # Colour products can reach nan (inf * 0) only with factors over
-        # 1e100; then a nan pixel goes to cast_ray.
+        # Where a colour could overflow, a pixel that comes out nan is
+        # handed to cast_ray.
         self.careful = not all(
-            abs(v) <= 1e100 for v in (color.r, color.g, color.b, light.color.r,
-                                      light.color.g, light.color.b))
+            abs(v) <= _COLOUR_RANGE
+            for v in (color.r, color.g, color.b, light.color.r, light.color.g,
+                      light.color.b))
         self.careful = self.careful or not all(
-            abs(v) <= 1e100 for s in kept
+            abs(v) <= _COLOUR_RANGE for s in kept
             for v in (s.color.r, s.color.g, s.color.b, s.finish.ambient,
                       s.finish.diffuse, s.finish.specular))
         compiled = [_compile_sphere(s, eye_point, color, light) for s in kept]
