@@ -20,7 +20,7 @@ import sys
 from math import inf, sqrt
 
 from collisions import (LightBuffer, ScreenBins, find_intersection_points,
-                        sphere_normal_at_point)
+                        nearest_root, sphere_normal_at_point)
 from data import Color, Point, Ray, Vector
 from image import p3_header, rows_text
 from utility import like, product
@@ -283,7 +283,7 @@ def fast_rows(plan, start, stop):
                 discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
                 if discriminant < 0.0:
                     continue
-                t = _nearest_root(a, b, c, discriminant)
+                t = nearest_root(a, b, c, discriminant)
                 if t is None:
                     continue
                 px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
@@ -348,7 +348,7 @@ def fast_rows(plan, start, stop):
                                                          + qz * qz)
                         if discriminant < 0.0:
                             continue
-                        t = _nearest_root(a, b_s, c_s, discriminant)
+                        t = nearest_root(a, b_s, c_s, discriminant)
                         if t is None:
                             continue
                         if _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
@@ -395,23 +395,6 @@ def _cast_ray_pixel(plan, dx, dy, dz):
     seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
                     light, eye_point)
     return seen.r, seen.g, seen.b
-
-
-def _nearest_root(a, b, c, discriminant):
-    """Return what sphere_intersection_t returns once its discriminant is
-    found >= 0: the smallest root t >= 0 or None (floats only)."""
-    root = sqrt(a * discriminant)
-    q = -(b + root) if b >= 0.0 else root - b
-    if q == 0.0:
-        return 0.0
-    near, far = c / q, q / a
-    if far < near:
-        near, far = far, near
-    if near >= 0.0:
-        return near
-    if far >= 0.0:
-        return far
-    return None
 
 
 def _distance(x, y, z):

@@ -43,6 +43,13 @@ def sphere_intersection_t(ray, sphere):
     if discriminant < 0.0:
         return None
     c = dot_vector(f, f) - radius_squared
+    return nearest_root(a, b, c, discriminant)
+
+
+def nearest_root(a, b, c, discriminant):
+    """Return the smallest root t >= 0 of a t**2 + 2 b t + c = 0 given its
+    discriminant divided by 4a (>= 0), or None when both roots are
+    negative; by the stable q-form, t = c/q and t = q/a."""
     root = square_root(a * discriminant)
     q = -(b + root) if b >= 0.0 else root - b
     if q == 0.0:  # b and the discriminant are both 0: a double root at 0
