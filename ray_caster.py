@@ -283,6 +283,8 @@ def compare_images(settings, say, warn):
     of errors; return the exit code."""
     first, second = settings.compare
     try:
+        if settings.output is not None:
+            _refuse_overwriting(settings.output, [first, second])
         (w1, h1, a), (w2, h2, b) = read_image(first), read_image(second)
     except RayCasterError as error:
         warn('ray_caster: %s' % error)
@@ -313,6 +315,16 @@ def compare_images(settings, say, warn):
     return EXIT_OK if pixels == 0 else EXIT_ERROR
 
 
+def _refuse_overwriting(output, inputs):
+    """Raise RayCasterError when output is one of the input files (writing
+    it would destroy what is being read)."""
+    for name in inputs:
+        with contextlib.suppress(OSError, ValueError):
+            if os.path.samefile(output, name):
+                raise RayCasterError('%s is the input %s: choose another -o'
+                                     % (output, name))
+
+
 # ---------------------------------------------------------------- main
 
 def run(argv, warn):
@@ -331,6 +343,7 @@ def run(argv, warn):
     if settings.mode == 'compare':
         return compare_images(settings, print, warn)
     try:
+        _refuse_overwriting(settings.output, [settings.filename])
         spheres = load_scene(settings.filename, warn)
         if not spheres:
             warn('ray_caster: %s holds no spheres; the image is all background'

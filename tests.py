@@ -1353,6 +1353,19 @@ class TestRobustness(unittest.TestCase):
         self.assertEqual(errors.count('\n'), 1)
         self.assertEqual(files, {'image.ppm': self.PREVIOUS})
 
+    def test_output_over_the_scene_is_refused(self):
+        with in_temporary_directory():
+            with open('scene.in', 'wb') as scene:
+                scene.write(read_bytes(sample('sphere.in')))
+            code, errors = run_main(['scene.in', '-o', './scene.in'])
+            self.assertEqual(code, 1)
+            self.assertEqual(errors, 'ray_caster: ./scene.in is the input scene.in: '
+                                     'choose another -o\n')
+            self.assertEqual(read_bytes('scene.in'), read_bytes(sample('sphere.in')))
+            code, errors = run_main(['--compare', 'scene.in', 'scene.in', '-o', 'scene.in'])
+            self.assertEqual(code, 2)
+            self.assertEqual(read_bytes('scene.in'), read_bytes(sample('sphere.in')))
+
     def test_written_image_keeps_the_previous_permissions(self):
         with in_temporary_directory():
             with open('image.ppm', 'wb') as previous:
