@@ -3,6 +3,9 @@
     python casting_test.py > image.ppm
 """
 
+import os
+import sys
+
 from cast import cast_all_rays
 from data import Color, Finish, Light, Point, Sphere
 
@@ -23,4 +26,9 @@ def main():
 
 
 if __name__ == '__main__':
-    main()
+    try:
+        main()
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader stopped early (| head): no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        sys.exit(1)

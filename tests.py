@@ -1033,6 +1033,24 @@ class TestStability(unittest.TestCase, VectorAssertions):
                      '1 0 0 1 %s 0.2 0 0 0.5' % second])
                 self.assertEqual(values[9:12], expected)
 
+    def test_regression_products_that_overflow_and_culling(self):
+        # With a view edge at 1e154 the rays' squared lengths are near 1e308
+        # and a * discriminant overflows: the intersection reported a hit at
+        # t = -0 that the screen bins had (rightly, in exact arithmetic)
+        # left out. Beyond the culling range every ray tries every sphere.
+        spheres = [Sphere(Point(-3.9, -1.0, -1.0), 9.5, Color(1.0, 0.5, 0.2),
+                          Finish(0.2, 0.4, 0.5, 0.05))]
+        args = (1e154, -3.8, -19.0, 1e8, 4, 1, Point(10.75, 1.0, 1.0), spheres,
+                Color(1.0, 1.0, 1.0),
+                Light(Point(0.0, 14.0, 0.0), Color(1.5, 1.5, 1.5)))
+        images = []
+        for teaching in (False, True):
+            out = io.StringIO()
+            cast.cast_all_rays(*args, out, teaching=teaching)
+            images.append(out.getvalue())
+        self.assertEqual(images[0], images[1])
+        self.assertEqual(cast.ScenePlan(*args).bins.boxes, [(0, 0, 3, 0, 0)])
+
     def test_fast_path_matches_teaching_path_on_extreme_values(self):
         # Random scenes whose numbers are often extreme (1e308, 5e-324,
         # -0.0, 1e154 whose square is near the top of the range): the fast
@@ -1464,6 +1482,27 @@ class TestRobustness(unittest.TestCase):
         self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
         self.assertEqual(kept, self.PREVIOUS)
         self.assertEqual(left, [])
+
+    def test_regression_nul_in_a_file_name(self):
+        # main(['\x00']) once let open()'s ValueError escape.
+        code, errors, files = self.run_in_directory(['scene\x00.in'])
+        self.assertEqual(code, 1)
+        self.assertIn('embedded null byte', errors)
+        code, errors, files = self.run_in_directory([sample('sphere.in'), '-o', 'a\x00b'])
+        self.assertEqual(code, 1)
+        self.assertEqual(files, {'image.ppm': self.PREVIOUS})
+
+    def test_regression_light_1e308_away(self):
+        # A light 1e308 away from the spheres once divided by zero building
+        # the light buffer (its axis had an infinite length).
+        spheres = read_bytes(sample('bunny_small.in'))[:2000].rsplit(b'\n', 1)[0]
+        with in_temporary_directory():
+            with open('scene.in', 'wb') as scene:
+                scene.write(spheres + b'\n')
+            code, errors = run_main(['scene.in', '-view', '-10', '10', '-7.5', '7.5',
+                                     '16', '12', '-light', '-100', '-1e308', '-100',
+                                     '1.5', '1.5', '1.5'])
+            self.assertEqual((code, errors), (0, ''))
 
     def test_fuzz(self):
         # Scene files and flag lists mutated at random (fixed seeds): for
