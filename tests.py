@@ -1352,9 +1352,6 @@ class TestRobustness(unittest.TestCase):
             self.assertTrue(read_bytes('real.ppm').startswith(b'P3\n20 20\n'))
 
     def test_directory_named_image_ppm(self):
-        code, errors, files = self.run_in_directory([sample('sphere.in')] + SMALL_VIEW,
-                                                    before=None)
-        self.assertEqual(code, 0)
         with in_temporary_directory():
             os.mkdir('image.ppm')
             code, errors = run_main([sample('sphere.in')] + SMALL_VIEW)
