@@ -2,9 +2,9 @@
 
     python ray_caster.py <filename> [-eye x y z]
         [-view min_x max_x min_y max_y width height]
-        [-light x y z r g b] [-ambient r g b]
-
+        [-light x y z r g b] [-ambient r g b] [-o FILE] [-j N] [-q]
     python ray_caster.py --compare <a.ppm> <b.ppm> [-o difference.png]
+    python ray_caster.py --help
 
 Rules: the first argument is the scene file; the flags may follow in any
 order, and a repeated flag takes its last values. A flag takes the words
@@ -14,7 +14,8 @@ value alone; width and height must be positive whole numbers. Any other
 word is ignored with a warning. -h or --help anywhere asks for the help.
 
 Nothing here reads files or prints: parse_arguments returns the settings
-and the warnings, and raises UsageError when there is no file name.
+and the warnings, and raises UsageError when there is no file name, the
+view is over MAX_PIXELS, or --compare lacks its two images.
 """
 
 import math

@@ -1,7 +1,7 @@
 """The eight teaching functions on points and vectors.
 
-Every function returns a new Point, Vector or float and changes nothing.
-Key: v, v1, v2 are Vectors; p, p1, p2 are Points.
+Every function returns a new Point, Vector or float and changes nothing;
+the arguments are Points and Vectors of any finite components.
 
 They follow the assignment's formulas to the letter (the course's reference
 images depend on the exact order of the floating-point operations). The only
