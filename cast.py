@@ -463,8 +463,11 @@ def cast_chunks(plan, encode, jobs=None):
                 data = encode(list(fast_rows(plan, start, stop)))
             yield stop, data
     finally:
-        for worker in workers:
-            worker.stop()
+        # A second Ctrl-C or SIGTERM must not cut the cleanup short and
+        # leave workers running: they wait until every worker is reaped.
+        with _signals_held():
+            for worker in workers:
+                worker.stop()
 
 
 class _Worker:
@@ -538,6 +541,20 @@ def _fork_workers(plan, chunks, jobs, encode):
             worker.stop()
         raise
     return workers
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """Hold back SIGINT and SIGTERM for the block (where the system can)."""
+    held = {signal.SIGINT, signal.SIGTERM}
+    if not hasattr(signal, 'pthread_sigmask'):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
 def _set_signals(interrupt, terminate):

@@ -371,9 +371,13 @@ def main(argv=None):
     def terminate(signum, frame):
         raise Terminated()
 
-    previous = signal.signal(signal.SIGTERM, terminate)
+    saved = _handle_signals(signal.getsignal(signal.SIGINT), terminate)
     try:
-        return run(argv, warn)
+        try:
+            return run(argv, warn)
+        finally:
+            # From here on a further signal could only cut the exit short.
+            _handle_signals(signal.SIG_IGN, signal.SIG_IGN)
     except KeyboardInterrupt:
         warn('interrupted')
         return EXIT_INTERRUPTED
@@ -381,7 +385,17 @@ def main(argv=None):
         warn('terminated')
         return EXIT_TERMINATED
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        _handle_signals(*saved)
+
+
+def _handle_signals(interrupt, terminate):
+    """Set the SIGINT and SIGTERM handlers and return the previous ones
+    (nothing is set outside the main thread, where Python cannot)."""
+    try:
+        return (signal.signal(signal.SIGINT, interrupt or signal.SIG_DFL),
+                signal.signal(signal.SIGTERM, terminate or signal.SIG_DFL))
+    except ValueError:
+        return None, None
 
 
 if __name__ == '__main__':

@@ -1444,9 +1444,10 @@ class TestRobustness(unittest.TestCase):
                                 + list(argv), cwd=directory, stdout=subprocess.PIPE,
                                 stderr=subprocess.PIPE, start_new_session=True)
 
-    def interrupt(self, signum, group):
-        """Start a long render, signal it while its workers run, and check
-        the exit, the message and that nothing changed or stayed behind."""
+    def interrupt(self, signum, group, then=None):
+        """Start a long render, signal it while its workers run (and again
+        with then, a moment later), and return the exit code, standard
+        error, the directory's files, image.ppm and the processes left."""
         with tempfile.TemporaryDirectory() as directory:
             with open(os.path.join(directory, 'image.ppm'), 'wb') as previous:
                 previous.write(self.PREVIOUS)
@@ -1458,6 +1459,10 @@ class TestRobustness(unittest.TestCase):
             time.sleep(1.0)
             self.assertIsNone(process.poll(), 'the render ended too soon')
             (os.killpg if group else os.kill)(process.pid, signum)
+            if then is not None:
+                time.sleep(0.01)
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(process.pid, then)
             output, errors = process.communicate(timeout=30)
             time.sleep(0.2)
             left = [pid for pid in os.listdir('/proc') if pid.isdigit()
@@ -1476,6 +1481,18 @@ class TestRobustness(unittest.TestCase):
     def test_sigterm_while_workers_run(self):
         code, errors, names, kept, left = self.interrupt(signal.SIGTERM, group=False)
         self.assertEqual((code, errors), (143, b'terminated\n'))
+        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
+        self.assertEqual(kept, self.PREVIOUS)
+        self.assertEqual(left, [])
+
+    def test_ctrl_c_then_sigterm_during_the_cleanup(self):
+        # A second signal in the middle of the cleanup: still one line, no
+        # traceback, the old image and no process left. (The exit code is
+        # 130, or the SIGTERM's own if it lands after main has returned.)
+        code, errors, names, kept, left = self.interrupt(signal.SIGINT, group=True,
+                                                         then=signal.SIGTERM)
+        self.assertIn(code, (130, 143, -signal.SIGTERM))
+        self.assertIn(errors, (b'interrupted\n', b'terminated\n'))
         self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
         self.assertEqual(kept, self.PREVIOUS)
         self.assertEqual(left, [])
