@@ -5,8 +5,9 @@ model (ambient, diffuse with shadows, specular) one Point and Vector at a
 time. cast_all_rays casts one ray per pixel and writes a P3 image.
 
 Beside it, the fast path: ScenePlan compiles a scene once into flat tuples,
-fast_rows renders rows with the very float operations of cast_ray, and
-cast_chunks spreads blocks of rows over forked worker processes.
+fast_rows renders rows with the very float operations of cast_ray, straight
+into an image encoding, and cast_chunks spreads blocks of rows over forked
+worker processes.
 
 Key: N is the unit normal at the hit, p_e the hit moved 0.01 along N,
 L_dir the unit vector from p_e to the light, V_dir the unit vector from the
@@ -22,7 +23,7 @@ from math import inf, sqrt
 from collisions import (LightBuffer, ScreenBins, find_intersection_points,
                         nearest_root, sphere_normal_at_point)
 from data import Color, Point, Ray, Vector
-from image import p3_header, rows_text
+from image import P3_TEXT, p3_header, rows_text
 from utility import like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,
@@ -240,15 +241,17 @@ def _compile_sphere(sphere, eye_point, color, light):
             (center.x, center.y, center.z, radius_squared))
 
 
-def fast_rows(plan, start, stop):
-    """Yield the rows start..stop-1 of the image as lists of (r, g, b),
-    equal to those of teaching_rows.
+def fast_rows(plan, start, stop, encoding):
+    """Return the rows start..stop-1 of the image in encoding (image.P3_TEXT
+    or image.PNG_DATA): the bytes teaching_rows gives, rendered by the fast
+    path.
 
     This mirrors cast_ray with sphere_intersection_t, nearest_intersection
     and specular_highlight written out inline (a function call costs as much
     as the arithmetic it would save); each block names the function it
     mirrors, and vector_math's length and normalize are called only where a
-    squared length leaves the range of their fast branch."""
+    squared length leaves the range of their fast branch. Each channel
+    becomes a byte as image.channel_byte makes it, as the pixel is done."""
     ex, ey, ez = plan.eye
     dz = 0.0 - ez
     dz_dz = dz * dz
@@ -258,14 +261,17 @@ def fast_rows(plan, start, stop):
     careful = plan.careful
     lx, ly, lz = plan.light
     light_r, light_g, light_b = plan.light_color
-    white = BACKGROUND
+    tokens = encoding.tokens
+    white = tokens[255] * 3
     dxs = [x - ex for x in plan.xs]
     dx_dxs = [dx * dx for dx in dxs]
+    out = []
+    append = out.append
     for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop)):
+        if encoding.row_start is not None:
+            append(encoding.row_start)
         dy = plan.ys[j] - ey
         dy_dy = dy * dy
-        row = []
-        append = row.append
         for dx, dx_dx, candidates in zip(dxs, dx_dxs, pixels):
             if candidates is None:
                 append(white)
@@ -384,8 +390,11 @@ def fast_rows(plan, start, stop):
                 # utility.product knows better, and so few pixels go there
                 # that its cost does not matter.
                 r, g, b = _cast_ray_pixel(plan, dx, dy, dz)
-            append((r, g, b))
-        yield row
+            r, g, b = r * 255, g * 255, b * 255  # image.channel_byte
+            append(tokens[255 if r >= 255 else int(r) if r > 0 else 0])
+            append(tokens[255 if g >= 255 else int(g) if g > 0 else 0])
+            append(tokens[255 if b >= 255 else int(b) if b > 0 else 0])
+    return encoding.join(out)
 
 
 def _cast_ray_pixel(plan, dx, dy, dz):
@@ -436,15 +445,14 @@ def cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye_point,
         return
     plan = ScenePlan(min_x, max_x, min_y, max_y, width, height, eye_point,
                      sphere_list, color, light)
-    for _, text in cast_chunks(plan, rows_text, jobs):
+    for _, text in cast_chunks(plan, P3_TEXT, jobs):
         output.write(text)
 
 
-def cast_chunks(plan, encode, jobs=None):
-    """Yield (rows done, encode(rows)) for the plan's image in blocks of
-    rows, in order, rendered by jobs processes (None: one per core).
+def cast_chunks(plan, encoding, jobs=None):
+    """Yield (rows done, the rows in encoding) for the plan's image in blocks
+    of rows, in order, rendered by jobs processes (None: one per core).
 
-    encode (rows_text or rows_png_data) runs where the rows are rendered.
     Block n is rendered by process n % jobs: this one renders its share
     while forked workers render theirs and send them back through pipes.
     A worker that dies leaves its blocks to this process."""
@@ -454,13 +462,13 @@ def cast_chunks(plan, encode, jobs=None):
     jobs = min(available_cores() if jobs is None else jobs, len(chunks))
     if not hasattr(os, 'fork'):
         jobs = 1
-    workers = _fork_workers(plan, chunks, jobs, encode) if jobs > 1 else []
+    workers = _fork_workers(plan, chunks, jobs, encoding) if jobs > 1 else []
     try:
         for number, (start, stop) in enumerate(chunks):
             worker = workers[number % jobs - 1] if number % jobs else None
             data = worker.receive() if worker else None
             if data is None:
-                data = encode(list(fast_rows(plan, start, stop)))
+                data = fast_rows(plan, start, stop, encoding)
             yield stop, data
     finally:
         # A second Ctrl-C or SIGTERM must not cut the cleanup short and
@@ -475,7 +483,7 @@ class _Worker:
     first and writes each, encoded, to a pipe: a kind byte (b's' for text,
     b'b' for bytes), eight bytes of length, the data."""
 
-    def __init__(self, plan, chunks, first, jobs, encode):
+    def __init__(self, plan, chunks, first, jobs, encoding):
         read_end, write_end = os.pipe()
         # The worker ignores Ctrl-C (its parent handles it) and dies quietly
         # on SIGTERM; it has these from the fork on.
@@ -492,7 +500,7 @@ class _Worker:
             try:
                 with os.fdopen(write_end, 'wb') as pipe:
                     for start, stop in chunks[first::jobs]:
-                        data = encode(list(fast_rows(plan, start, stop)))
+                        data = fast_rows(plan, start, stop, encoding)
                         kind = b's' if isinstance(data, str) else b'b'
                         if kind == b's':
                             data = data.encode('ascii')
@@ -530,12 +538,12 @@ class _Worker:
             self.pid = None
 
 
-def _fork_workers(plan, chunks, jobs, encode):
+def _fork_workers(plan, chunks, jobs, encoding):
     """Return jobs - 1 workers for blocks 1.. of every jobs."""
     workers = []
     try:
         for first in range(1, jobs):
-            workers.append(_Worker(plan, chunks, first, jobs, encode))
+            workers.append(_Worker(plan, chunks, first, jobs, encoding))
     except BaseException:
         for worker in workers:
             worker.stop()

@@ -45,18 +45,9 @@ def p3_header(width, height):
 
 
 def row_text(row):
-    """Return the P3 text of a row of (r, g, b) float triples, each channel
-    converted as channel_byte does (written out: this runs for every
-    pixel)."""
+    """Return the P3 text of a row of (r, g, b) float triples."""
     text = _CHANNEL_TEXT
-    parts = []
-    append = parts.append
-    for r, g, b in row:
-        r, g, b = r * 255, g * 255, b * 255
-        append(text[255 if r >= 255 else int(r) if r > 0 else 0])
-        append(text[255 if g >= 255 else int(g) if g > 0 else 0])
-        append(text[255 if b >= 255 else int(b) if b > 0 else 0])
-    return ''.join(parts)
+    return ''.join([text[channel_byte(value)] for pixel in row for value in pixel])
 
 
 def rows_text(rows):
@@ -64,16 +55,23 @@ def rows_text(rows):
     return ''.join([row_text(row) for row in rows])
 
 
-def rows_png_data(rows):
-    """Return the uncompressed PNG data of a list of rows: for each row a
-    filter byte 0 and its bytes r, g, b (converted as channel_byte does)."""
-    data = bytearray()
-    for row in rows:
-        data.append(0)
-        data.extend([255 if v >= 255 else int(v) if v > 0 else 0
-                     for pixel in row for v in (pixel[0] * 255, pixel[1] * 255,
-                                                pixel[2] * 255)])
-    return bytes(data)
+class Encoding:
+    """How the fast renderer writes pixels without building them first:
+    tokens[v] is what channel byte v becomes, row_start what begins each
+    row, join what makes one piece of a list of them."""
+
+    __slots__ = ('tokens', 'row_start', 'join')
+
+    def __init__(self, tokens, row_start, join):
+        self.tokens = tokens
+        self.row_start = row_start
+        self.join = join
+
+
+# P3 text, one value a line; PNG data, each row behind its filter byte 0.
+P3_TEXT = Encoding(tuple(_CHANNEL_TEXT), None, ''.join)
+PNG_DATA = Encoding(tuple(bytes((value,)) for value in range(256)), b'\x00',
+                    b''.join)
 
 
 def _chunk(kind, data):
@@ -84,7 +82,7 @@ def _chunk(kind, data):
 
 class PngWriter:
     """Writes a PNG to a binary stream from its uncompressed data, which may
-    come in pieces (see rows_png_data)."""
+    come in pieces (rows in the PNG_DATA encoding)."""
 
     def __init__(self, stream, width, height):
         self.stream = stream

@@ -174,7 +174,7 @@ def write_image(stream, plan, jobs, kind, progress):
     PNG, calling progress(rows done) after each block of rows."""
     if kind == 'png':
         writer = image.PngWriter(stream, plan.width, plan.height)
-        chunks = cast.cast_chunks(plan, image.rows_png_data, jobs)
+        chunks = cast.cast_chunks(plan, image.PNG_DATA, jobs)
         with contextlib.closing(chunks):
             for rows, data in chunks:
                 writer.write(data)
@@ -182,7 +182,7 @@ def write_image(stream, plan, jobs, kind, progress):
         writer.close()
         return
     stream.write(image.p3_header(plan.width, plan.height).encode('ascii'))
-    chunks = cast.cast_chunks(plan, image.rows_text, jobs)
+    chunks = cast.cast_chunks(plan, image.P3_TEXT, jobs)
     with contextlib.closing(chunks):
         for rows, text in chunks:
             stream.write(text.encode('ascii'))

@@ -707,8 +707,8 @@ class TestCast(unittest.TestCase, VectorAssertions):
         culled = cast.ScenePlan(*args)
         brute = cast.ScenePlan(*args, cull=False)
         self.assertIn(None, next(culled.bins.rows(0, 1)))  # it does cull
-        self.assertEqual(''.join(text for _, text in cast.cast_chunks(culled, image.rows_text, 1)),
-                         ''.join(text for _, text in cast.cast_chunks(brute, image.rows_text, 1)))
+        self.assertEqual(''.join(text for _, text in cast.cast_chunks(culled, image.P3_TEXT, 1)),
+                         ''.join(text for _, text in cast.cast_chunks(brute, image.P3_TEXT, 1)))
 
 
 # ---------------------------------------------------------------- image
@@ -762,12 +762,13 @@ class TestImage(unittest.TestCase):
         self.assertEqual(image.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
                          '255\n127\n0\n255\n0\n51\n')
 
-    def test_png_of_rows_decodes_to_the_same_bytes(self):
-        rows = [[(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)], [(0.0, 0.0, 0.0), (math.nan, 1.0, 0.999)]]
+    def test_png_writer_decodes_to_the_same_bytes(self):
+        # Two rows of two pixels, written in two pieces, each row behind
+        # its filter byte 0.
         out = io.BytesIO()
         writer = image.PngWriter(out, 2, 2)
-        writer.write(image.rows_png_data(rows[:1]))
-        writer.write(image.rows_png_data(rows[1:]))
+        writer.write(bytes([0, 255, 127, 0, 255, 0, 51]))
+        writer.write(bytes([0, 0, 0, 0, 0, 255, 254]))
         writer.close()
         self.assertEqual(decode_png(out.getvalue()),
                          (2, 2, bytes([255, 127, 0, 255, 0, 51, 0, 0, 0, 0, 255, 254])))
@@ -775,15 +776,20 @@ class TestImage(unittest.TestCase):
     def test_png_spans_several_idat_chunks(self):
         # Noise does not compress: 200 x 200 x 3 bytes need two 64 KiB chunks.
         rng = random.Random(5)
-        rows = [[(rng.random(), rng.random(), rng.random()) for _ in range(200)]
-                for _ in range(200)]
+        pixels = bytes(rng.randrange(256) for _ in range(200 * 200 * 3))
         out = io.BytesIO()
         writer = image.PngWriter(out, 200, 200)
-        writer.write(image.rows_png_data(rows))
+        writer.write(b''.join(b'\x00' + pixels[y * 600:(y + 1) * 600] for y in range(200)))
         writer.close()
         self.assertGreater(out.getvalue().count(b'IDAT'), 1)
-        expected = bytes(image.channel_byte(v) for row in rows for p in row for v in p)
-        self.assertEqual(decode_png(out.getvalue()), (200, 200, expected))
+        self.assertEqual(decode_png(out.getvalue()), (200, 200, pixels))
+        self.assertEqual(decode_png(image.png_bytes(200, 200, pixels)), (200, 200, pixels))
+
+    def test_encodings(self):
+        # The fast renderer's tokens are the bytes channel_byte makes.
+        self.assertEqual(image.P3_TEXT.tokens[51], '51\n')
+        self.assertEqual(image.PNG_DATA.tokens[51], b'3')
+        self.assertEqual((image.P3_TEXT.row_start, image.PNG_DATA.row_start), (None, b'\x00'))
 
     def test_read_ppm_any_layout(self):
         # Each row: the bytes of a file, its width and height, its pixels.
@@ -1311,22 +1317,20 @@ class TestRobustness(unittest.TestCase):
 
     def test_failed_write_keeps_the_previous_image_and_no_temporary(self):
         # The disk fills up half way through the image.
-        calls = []
-        real = image.rows_text
+        real = cast.cast_chunks
 
-        def filling_up(rows):
-            calls.append(1)
-            if len(calls) == 2:
-                raise OSError(errno.ENOSPC, 'No space left on device')
-            return real(rows)
+        def filling_up(plan, encoding, jobs=None):
+            chunks = real(plan, encoding, jobs)
+            yield next(chunks)
+            chunks.close()
+            raise OSError(errno.ENOSPC, 'No space left on device')
 
-        image.rows_text = filling_up
+        cast.cast_chunks = filling_up
         try:
             code, errors, files = self.run_in_directory(
-                [sample('sphere.in'), '-view', '-10', '10', '-7.5', '7.5', '512', '64',
-                 '-j', '1'])
+                [sample('sphere.in'), '-view', '-10', '10', '-7.5', '7.5', '512', '64'])
         finally:
-            image.rows_text = real
+            cast.cast_chunks = real
         self.assertEqual(code, 1)
         self.assertEqual(errors, 'ray_caster: cannot write image.ppm: '
                                  'No space left on device\n')

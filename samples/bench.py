@@ -32,7 +32,7 @@ sys.path.insert(0, ROOT)
 
 import ray_caster  # noqa: E402  (after the path is set)
 from cast import ScenePlan, cast_chunks  # noqa: E402
-from image import rows_text  # noqa: E402
+from image import P3_TEXT  # noqa: E402
 from data import Color, Light, Point  # noqa: E402
 
 COURSE_SCENES = ('sphere.in', 'bunny_small.in', 'bunny_large.in', 'dragon.in')
@@ -103,7 +103,7 @@ def build_and_cast_seconds(spheres, jobs=None):
                      spheres, Color(1.0, 1.0, 1.0),
                      Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)))
     built = time.perf_counter()
-    for _ in cast_chunks(plan, rows_text, jobs):
+    for _ in cast_chunks(plan, P3_TEXT, jobs):
         pass
     return built - start, time.perf_counter() - built
 
