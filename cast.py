@@ -21,7 +21,7 @@ import sys
 from math import inf, sqrt
 
 from collisions import (LightBuffer, ScreenBins, find_intersection_points,
-                        nearest_root, sphere_normal_at_point)
+                        light_cone, nearest_root, sphere_normal_at_point)
 from data import Color, Point, Ray, Vector
 from image import P3_TEXT, p3_header, rows_text
 from utility import like, product
@@ -184,7 +184,8 @@ class ScenePlan:
             abs(v) <= _COLOUR_RANGE for s in kept
             for v in (s.color.r, s.color.g, s.color.b, s.finish.ambient,
                       s.finish.diffuse, s.finish.specular))
-        compiled = [_compile_sphere(s, eye_point, color, light) for s in kept]
+        compiled = [_compile_sphere(s, eye_point, color, light, cull)
+                    for s in kept]
         self.primary = [p for p, _ in compiled]
         self.shadow = [s for _, s in compiled]
         bounds = [(s.center.x, s.center.y, s.center.z, s.radius) for s in kept]
@@ -214,13 +215,14 @@ def _within_culling_range(numbers, spheres):
                     for s in spheres))
 
 
-def _compile_sphere(sphere, eye_point, color, light):
+def _compile_sphere(sphere, eye_point, color, light, cull):
     """Return the two tuples the fast renderer uses for sphere.
 
     For primary rays: f = eye - centre, radius**2, f.f - radius**2 and the
     shading tuple: centre, the ambient term, the colour, the diffuse
     fraction, the light colour times the specular fraction and 1/roughness
-    (None: no highlight). For shadow rays: the centre and radius**2."""
+    (None: no highlight). For shadow rays: the centre, radius**2 and, where
+    the plan culls, the sphere's light_cone (else one that culls nothing)."""
     center, finish, surface = sphere.center, sphere.finish, sphere.color
     radius_squared = sphere.radius * sphere.radius
     fx = eye_point.x - center.x
@@ -236,9 +238,12 @@ def _compile_sphere(sphere, eye_point, color, light):
                light.color.g * finish.specular,
                light.color.b * finish.specular,
                1.0 / finish.roughness if has_highlight else None)
+    light_point = (light.pt.x, light.pt.y, light.pt.z)
+    cone = (light_cone(light_point, (center.x, center.y, center.z), sphere.radius)
+            if cull else (0.0, 0.0, 0.0, inf, 0.0))
     return ((fx, fy, fz, radius_squared,
              (fx * fx + fy * fy + fz * fz) - radius_squared, shading),
-            (center.x, center.y, center.z, radius_squared))
+            (center.x, center.y, center.z, radius_squared) + cone)
 
 
 def fast_rows(plan, start, stop, encoding):
@@ -338,7 +343,11 @@ def fast_rows(plan, start, stop, encoding):
                 groups = (every_sphere if light_buffer is None else
                           light_buffer.candidates(pex, pey, pez) or every_sphere)
                 for group in groups:
-                    for sx, sy, sz, radius_squared in group:
+                    for (sx, sy, sz, radius_squared,
+                         mx, my, mz, limit, reach) in group:
+                        if (light_distance < reach
+                                and ux * mx + uy * my + uz * mz > limit):
+                            continue  # outside the sphere's light_cone
                         fx, fy, fz = pex - sx, pey - sy, pez - sz
                         b_s = fx * ux + fy * uy + fz * uz
                         c_s = (fx * fx + fy * fy + fz * fz) - radius_squared

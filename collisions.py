@@ -100,6 +100,10 @@ def sphere_normal_at_point(sphere, point):
 # intersection test, so that culling never drops a sphere the test would hit.
 _MARGIN = 1e-9
 
+# Below this half-angle, cos(angle + _MARGIN) and cos(angle) are too close
+# for a float to tell apart safely: such cones are not used.
+_NARROWEST_CONE = 1e-4
+
 
 def slope_range(u, v, radius):
     """Return (low, high), the range of slopes U/V over the directions (U, V)
@@ -132,6 +136,34 @@ def slope_range(u, v, radius):
     low = -math.inf if low <= -math.pi / 2 else math.tan(low)
     high = math.inf if high >= math.pi / 2 else math.tan(high)
     return (low - _MARGIN * (1.0 + abs(low)), high + _MARGIN * (1.0 + abs(high)))
+
+
+def light_cone(light, center, radius):
+    """Return (mx, my, mz, limit, reach) for a sphere seen from a light: m
+    the unit vector from the light to the centre, and a shadow ray of unit
+    direction u (from a point toward the light) cannot meet the sphere on
+    its way when u.m > limit and the light is nearer than reach.
+
+    The cone is widened by the margin. reach keeps the sphere far from the
+    light beside the way's length (gap > 1e-4 (way + distance)), so that
+    neither the rounding of u, which bends the way by about 1e-16 of its
+    length near the light, nor that of the intersection test can carry a
+    hit across the margin. Every ray is tried (limit inf) where the cone is
+    too narrow for the widening to show in a cosine (under 1e-4 radians) or
+    the light is inside or on the sphere."""
+    mx, my, mz = center[0] - light[0], center[1] - light[1], center[2] - light[2]
+    distance = math.sqrt(mx * mx + my * my + mz * mz)
+    radius = abs(radius)
+    if not (distance > radius * (1.0 + _MARGIN) and distance < math.inf):
+        return 0.0, 0.0, 0.0, math.inf, 0.0
+    spread = math.asin(radius / distance)
+    if spread < _NARROWEST_CONE:
+        return 0.0, 0.0, 0.0, math.inf, 0.0
+    # The way to the light runs from the light along -u, inside the cone
+    # when (-u).m >= cos(spread + margin).
+    gap = distance * (1.0 - _MARGIN) - radius
+    return (mx / distance, my / distance, mz / distance,
+            -math.cos(spread + _MARGIN), gap * 1e4 - distance)
 
 
 class ScreenBins:

@@ -426,6 +426,22 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
         self.assertEqual(collisions.slope_range(0.1, 0.1, 1.0),
                          (-math.inf, math.inf))
 
+    def test_light_cone(self):
+        # From a light at the origin, a sphere at (0, 0, 10) of radius 5
+        # spans asin(5/10) = 30 degrees: limit -cos(30 degrees) (widened by
+        # 1e-9), reach (10 - 5) * 1e4 - 10 = 49990.
+        mx, my, mz, limit, reach = collisions.light_cone((0.0, 0.0, 0.0),
+                                                         (0.0, 0.0, 10.0), 5.0)
+        self.assertEqual((mx, my, mz), (0.0, 0.0, 1.0))
+        self.assertAlmostEqual(limit, -math.sqrt(3) / 2)
+        self.assertGreater(limit, -math.sqrt(3) / 2)  # widened: fewer rays left out
+        self.assertAlmostEqual(reach, 49990.0, places=3)
+        # the light inside the sphere, or a cone too narrow: every ray
+        for center, radius in (((0.0, 0.0, 10.0), 20.0), ((0.0, 0.0, 10.0), 1e-6)):
+            with self.subTest(radius=radius):
+                self.assertEqual(collisions.light_cone((0.0, 0.0, 0.0), center,
+                                                       radius)[3], math.inf)
+
     def test_culling_never_drops_a_sphere_that_is_hit(self):
         # Random spheres and rays: every sphere the intersection test hits
         # is among the candidates the screen bins and the light buffer give.
@@ -1086,6 +1102,14 @@ class TestStability(unittest.TestCase, VectorAssertions):
                 cast.cast_all_rays(*args, out, jobs=1, teaching=teaching)
                 images.append(out.getvalue())
             self.assertEqual(images[0], images[1], args)
+
+    def test_light_almost_touching_a_sphere(self):
+        # The light 1e-7 off a sphere's surface, lighting a floor far below:
+        # the light cone may not be trusted there, and both paths agree.
+        self.render_both(['0 0 5 2 1 1 1 0.2 0.4 0.5 0.05',
+                          '0 -1005 5 1000 0.5 0.5 1 0.2 0.4 0.5 0.05'],
+                         view=(-10.0, 10.0, -7.5, 7.5, 40, 30),
+                         light=(0.0, 0.0, 7.0000001, 1.5, 1.5, 1.5))
 
     def test_grazing_rays_agree_between_paths(self):
         # Many rays close to the silhouette of a sphere, both paths alike.
