@@ -166,6 +166,10 @@ def light_cone(light, center, radius):
             -math.cos(spread + _MARGIN), gap * 1e4 - distance)
 
 
+# Rows with at most this many spheres' spans are cut at the span edges.
+_FEW_SPANS = 8
+
+
 class ScreenBins:
     """The spheres each primary ray may meet: the rays from eye through the
     points (xs[i], ys[j], 0) of the view. Each sphere gets the box of pixel
@@ -204,14 +208,25 @@ class ScreenBins:
     def rows(self, start, stop):
         """Yield, for each row from start to stop, a list holding for each
         pixel None or the items of the spheres its ray may meet, in scene
-        order."""
+        order (pixels may share one list: it is not to be changed)."""
         active = [(self.items[index], i0, i1, j0, j1)
                   for index, i0, i1, j0, j1 in self.boxes
                   if j0 < stop and j1 >= start]
         for j in range(start, stop):
             pixels = [None] * self.width
-            for item, i0, i1, j0, j1 in active:
-                if j0 <= j <= j1:
+            spans = [(item, i0, i1) for item, i0, i1, j0, j1 in active
+                     if j0 <= j <= j1]
+            if len(spans) <= _FEW_SPANS:
+                # Few wide spans (sphere.in's floor covers whole rows): the
+                # pixels between two span edges share one list.
+                edges = sorted({i0 for _, i0, _ in spans}
+                               | {i1 + 1 for _, _, i1 in spans})
+                for left, right in zip(edges, edges[1:]):
+                    items = [item for item, i0, i1 in spans if i0 <= left <= i1]
+                    if items:
+                        pixels[left:right] = [items] * (right - left)
+            else:
+                for item, i0, i1 in spans:
                     for i in range(i0, i1 + 1):
                         if pixels[i] is None:
                             pixels[i] = [item]
