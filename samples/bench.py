@@ -70,7 +70,7 @@ def whole_process_table(directory, repeat):
     print('| scene | spheres | pixels | seconds | pixels/s | teaching path / this |')
     print('|---|---|---|---|---|---|')
     teaching = median_run([sys.executable, '-c', TEACHING,
-                           os.path.join(SAMPLES, 'sphere.in')], directory, 1)
+                           os.path.join(SAMPLES, 'sphere.in')], directory, repeat)
     for name in COURSE_SCENES:
         scene = os.path.join(SAMPLES, name)
         seconds = median_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
