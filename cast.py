@@ -137,8 +137,8 @@ def teaching_rows(min_x, max_x, min_y, max_y, width, height, eye_point,
 # The same computation as cast_ray, on plain floats: the scene is compiled
 # once into a plan of flat tuples, whatever is the same for every primary ray
 # (eye - centre and its squared length minus radius**2, the ambient term) is
-# computed once per sphere, and ScreenBins and LightBuffer leave out the
-# spheres a ray cannot meet. Every float operation that reaches a pixel is the
+# computed once per sphere, and ScreenBins, LightBuffer and light_cone leave
+# out the spheres a ray cannot meet. Every float operation that reaches a pixel is the
 # one cast_ray does, in the same order, so the bytes are the same; tests.py
 # checks that on many rays and on whole images.
 
