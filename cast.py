@@ -433,7 +433,7 @@ def _unit(x, y, z):
 
 # Rows go to worker processes in chunks of about this many pixels; an image
 # smaller than two chunks is rendered in this process.
-_CHUNK_PIXELS = 8192
+_CHUNK_PIXELS = 4096
 
 
 
