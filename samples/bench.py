@@ -66,15 +66,25 @@ def median_run(argv, directory, repeat):
 
 
 def whole_process_table(directory, repeat):
-    """Print the course scenes' whole-process times and the teaching ratio."""
+    """Print the course scenes' whole-process times and the teaching ratio.
+
+    The teaching path and the renderer take turns on sphere.in, so that a
+    change in the machine's load touches both alike."""
     print('| scene | spheres | pixels | seconds | pixels/s | teaching path / this |')
     print('|---|---|---|---|---|---|')
-    teaching = median_run([sys.executable, '-c', TEACHING,
-                           os.path.join(SAMPLES, 'sphere.in')], directory, repeat)
+    sphere = os.path.join(SAMPLES, 'sphere.in')
+    teaching_runs, fast_runs = [], []
+    for _ in range(repeat):
+        teaching_runs.append(timed_run([sys.executable, '-c', TEACHING, sphere],
+                                       directory))
+        fast_runs.append(timed_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
+                                    sphere], directory))
+    teaching = statistics.median(teaching_runs)
     for name in COURSE_SCENES:
         scene = os.path.join(SAMPLES, name)
-        seconds = median_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
-                              scene], directory, repeat)
+        seconds = (statistics.median(fast_runs) if name == 'sphere.in' else
+                   median_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
+                               scene], directory, repeat))
         spheres = len(ray_caster.load_scene(scene, print))
         ratio = '%.1fx' % (teaching / seconds) if name == 'sphere.in' else ''
         print('| %s | %d | %d | %.2f | %.0f | %s |'
