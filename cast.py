@@ -241,9 +241,10 @@ def _compile_sphere(sphere, eye_point, color, light, cull):
     light_point = (light.pt.x, light.pt.y, light.pt.z)
     cone = (light_cone(light_point, (center.x, center.y, center.z), sphere.radius)
             if cull else (0.0, 0.0, 0.0, inf, 0.0))
+    shadow = (center.x, center.y, center.z, radius_squared) + cone
     return ((fx, fy, fz, radius_squared,
-             (fx * fx + fy * fy + fz * fz) - radius_squared, shading),
-            (center.x, center.y, center.z, radius_squared) + cone)
+             (fx * fx + fy * fy + fz * fz) - radius_squared, shading + (shadow,)),
+            shadow)
 
 
 def fast_rows(plan, start, stop, encoding):
@@ -294,9 +295,20 @@ def fast_rows(plan, start, stop, encoding):
                 discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
                 if discriminant < 0.0:
                     continue
-                t = nearest_root(a, b, c, discriminant)
-                if t is None:
-                    continue
+                root = sqrt(a * discriminant)  # collisions.nearest_root
+                q = -(b + root) if b >= 0.0 else root - b
+                if q == 0.0:
+                    t = 0.0
+                else:
+                    near, far = c / q, q / a
+                    if far < near:
+                        near, far = far, near
+                    if near >= 0.0:
+                        t = near
+                    elif far >= 0.0:
+                        t = far
+                    else:
+                        continue
                 px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
                 if hit is None:
                     # The first hit needs no distance unless another follows.
@@ -313,7 +325,7 @@ def fast_rows(plan, start, stop, encoding):
                 append(white)
                 continue
             (cx, cy, cz, r, g, b, surface_r, surface_g, surface_b, diffuse,
-             specular_r, specular_g, specular_b, exponent) = hit
+             specular_r, specular_g, specular_b, exponent, own) = hit
             # sphere_normal_at_point, then p_e
             nx, ny, nz = hx - cx, hy - cy, hz - cz
             square = nx * nx + ny * ny + nz * nz
@@ -343,11 +355,14 @@ def fast_rows(plan, start, stop, encoding):
                 groups = (every_sphere if light_buffer is None else
                           light_buffer.candidates(pex, pey, pez) or every_sphere)
                 for group in groups:
-                    for (sx, sy, sz, radius_squared,
-                         mx, my, mz, limit, reach) in group:
-                        if (light_distance < reach
+                    for shadow in group:
+                        (sx, sy, sz, radius_squared,
+                         mx, my, mz, limit, reach) = shadow
+                        if (shadow is not own and light_distance < reach
                                 and ux * mx + uy * my + uz * mz > limit):
-                            continue  # outside the sphere's light_cone
+                            # Outside the sphere's light_cone (p_e lies on
+                            # its own sphere, so inside that one's cone).
+                            continue
                         fx, fy, fz = pex - sx, pey - sy, pez - sz
                         b_s = fx * ux + fy * uy + fz * uz
                         c_s = (fx * fx + fy * fy + fz * fz) - radius_squared
