@@ -176,14 +176,12 @@ class ScenePlan:
         self.heading_away = (1e-300, 1e-150) if tame else (inf, inf)
         # Where a colour could overflow, a pixel that comes out nan is
         # handed to cast_ray.
-        self.careful = not all(
-            abs(v) <= _COLOUR_RANGE
-            for v in (color.r, color.g, color.b, light.color.r, light.color.g,
-                      light.color.b))
-        self.careful = self.careful or not all(
-            abs(v) <= _COLOUR_RANGE for s in kept
-            for v in (s.color.r, s.color.g, s.color.b, s.finish.ambient,
-                      s.finish.diffuse, s.finish.specular))
+        factors = [color.r, color.g, color.b,
+                   light.color.r, light.color.g, light.color.b]
+        for s in kept:
+            factors += (s.color.r, s.color.g, s.color.b, s.finish.ambient,
+                        s.finish.diffuse, s.finish.specular)
+        self.careful = not all(abs(v) <= _COLOUR_RANGE for v in factors)
         compiled = [_compile_sphere(s, eye_point, color, light, cull)
                     for s in kept]
         self.primary = [p for p, _ in compiled]

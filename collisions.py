@@ -240,7 +240,6 @@ class _Monotone:
     values lie in a range."""
 
     def __init__(self, values):
-        self.values = values
         self.descending = len(values) > 1 and values[0] > values[-1]
         self.keys = [-v for v in values] if self.descending else values
 

@@ -1303,14 +1303,16 @@ class TestRayCaster(unittest.TestCase):
             self.assertEqual(os.listdir('.'), ['scene'])
 
     def test_writes_image_and_messages(self):
+        # The sample's two valid lines are sphere.in's two spheres, so the
+        # image is the independent rendering of sphere.in.
         with in_temporary_directory():
-            code, errors = run_main([sample('malformed.in')] + SMALL_VIEW)
+            code, errors = run_main([sample('malformed.in')])
             self.assertEqual(code, 0)
             with open(sample('malformed.expected')) as expected:
                 self.assertEqual(errors, expected.read())
             self.assertEqual(sorted(os.listdir('.')), ['image.ppm'])
-            with open('image.ppm') as image:
-                self.assertEqual(image.read(), self_render_small())
+            self.assertTrue(read_bytes('image.ppm')
+                            == read_bytes(sample('independent', 'sphere.ppm')))
 
     def test_unknown_flag_is_reported_on_stderr(self):
         with in_temporary_directory():
@@ -1745,20 +1747,6 @@ class TestUserInterface(unittest.TestCase):
 
     def test_quiet_on_a_terminal(self):
         self.assertEqual(self.on_terminal('-q'), '')
-
-
-def self_render_small():
-    """Return the teaching path's image of the malformed sample's two valid
-    spheres (those of sphere.in) in the small view."""
-    spheres = [plain_sphere(1.0, 1.0, 0.0, 2.0, (1.0, 0.0, 1.0), (0.2, 0.4, 0.5, 0.05)),
-               plain_sphere(8.0, -10.0, 110.0, 100.0, (0.2, 0.2, 0.6),
-                            (0.4, 0.8, 0.0, 0.05))]
-    out = io.StringIO()
-    cast.cast_all_rays(0.05859357, 0.44921857, 2.03125, 2.421875, 20, 20,
-                       Point(0.0, 0.0, -14.0), spheres, Color(1.0, 1.0, 1.0),
-                       Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)),
-                       out, teaching=True)
-    return out.getvalue()
 
 
 # ---------------------------------------------------------------- system
