@@ -18,7 +18,7 @@ import contextlib
 import os
 import signal
 import sys
-from math import inf, sqrt
+from math import floor, inf, sqrt
 
 from collisions import (LightBuffer, ScreenBins, find_intersection_points,
                         light_cone, nearest_root, sphere_normal_at_point)
@@ -218,9 +218,10 @@ def _compile_sphere(sphere, eye_point, color, light, cull):
 
     For primary rays: f = eye - centre, radius**2, f.f - radius**2 and the
     shading tuple: centre, the ambient term, the colour, the diffuse
-    fraction, the light colour times the specular fraction and 1/roughness
-    (None: no highlight). For shadow rays: the centre, radius**2 and, where
-    the plan culls, the sphere's light_cone (else one that culls nothing)."""
+    fraction, the light colour times the specular fraction, 1/roughness
+    (None: no highlight) and the shadow tuple. For shadow rays: the centre,
+    radius**2 and, where the plan culls, the sphere's light_cone (else one
+    that culls nothing)."""
     center, finish, surface = sphere.center, sphere.finish, sphere.color
     radius_squared = sphere.radius * sphere.radius
     fx = eye_point.x - center.x
@@ -241,7 +242,8 @@ def _compile_sphere(sphere, eye_point, color, light, cull):
             if cull else (0.0, 0.0, 0.0, inf, 0.0))
     shadow = (center.x, center.y, center.z, radius_squared) + cone
     return ((fx, fy, fz, radius_squared,
-             (fx * fx + fy * fy + fz * fz) - radius_squared, shading + (shadow,)),
+             (fx * fx + fy * fy + fz * fz) - radius_squared,
+             shading + (shadow,)),
             shadow)
 
 
@@ -266,7 +268,8 @@ def fast_rows(plan, start, stop, encoding):
     lx, ly, lz = plan.light
     light_r, light_g, light_b = plan.light_color
     tokens = encoding.tokens
-    white = tokens[255] * 3
+    top, bottom = tokens[255], tokens[0]
+    white = top * 3
     dxs = [x - ex for x in plan.xs]
     dx_dxs = [dx * dx for dx in dxs]
     out = []
@@ -326,9 +329,9 @@ def fast_rows(plan, start, stop, encoding):
              specular_r, specular_g, specular_b, exponent, own) = hit
             # sphere_normal_at_point, then p_e
             nx, ny, nz = hx - cx, hy - cy, hz - cz
-            square = nx * nx + ny * ny + nz * nz
-            if _SAFE_SQUARE <= square < inf:
-                inverse = 1.0 / sqrt(square)
+            normal_square = nx * nx + ny * ny + nz * nz
+            if _SAFE_SQUARE <= normal_square < inf:
+                inverse = 1.0 / sqrt(normal_square)
                 nx, ny, nz = nx * inverse, ny * inverse, nz * inverse
             else:
                 nx, ny, nz = _unit(nx, ny, nz)
@@ -346,10 +349,14 @@ def fast_rows(plan, start, stop, encoding):
                 light_distance = length_vector(Vector(tx, ty, tz))
                 ux, uy, uz = _unit(tx, ty, tz)
             l_dot_n = nx * ux + ny * uy + nz * uz
-            blocked = not l_dot_n > 0.0
-            # in_shadow over sphere_intersection_t
-            a = ux * ux + uy * uy + uz * uz
-            if not blocked and a > 0.0:
+            # in_shadow over sphere_intersection_t. (Each test is written
+            # so that its jump is short: a float comparison before a long
+            # jump is not specialized, and costs several times as much.)
+            if not l_dot_n > 0.0:
+                blocked = True
+            else:
+                blocked = False
+                a = None  # L_dir . L_dir, once a test needs it
                 groups = (every_sphere if light_buffer is None else
                           light_buffer.candidates(pex, pey, pez) or every_sphere)
                 for group in groups:
@@ -370,6 +377,10 @@ def fast_rows(plan, start, stop, encoding):
                             # the plan's thresholds keep c/q and q/a from
                             # rounding to zero. As computed, no hit.
                             continue
+                        if a is None:
+                            a = ux * ux + uy * uy + uz * uz
+                        if not a > 0.0:
+                            continue  # no direction: in_shadow finds nothing
                         k = b_s / a
                         qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
                         discriminant = radius_squared - (qx * qx + qy * qy
@@ -391,7 +402,7 @@ def fast_rows(plan, start, stop, encoding):
                 b += l_dot_n * light_b * surface_b * diffuse
                 if exponent is not None:
                     # specular_highlight
-                    twice = 2 * l_dot_n
+                    twice = 2.0 * l_dot_n
                     vx, vy, vz = pex - ex, pey - ey, pez - ez
                     square = vx * vx + vy * vy + vz * vz
                     if _SAFE_SQUARE <= square < inf:
@@ -412,10 +423,17 @@ def fast_rows(plan, start, stop, encoding):
                 # utility.product knows better, and so few pixels go there
                 # that its cost does not matter.
                 r, g, b = _cast_ray_pixel(plan, dx, dy, dz)
-            r, g, b = r * 255, g * 255, b * 255  # image.channel_byte
-            append(tokens[255 if r >= 255 else int(r) if r > 0 else 0])
-            append(tokens[255 if g >= 255 else int(g) if g > 0 else 0])
-            append(tokens[255 if b >= 255 else int(b) if b > 0 else 0])
+            # image.channel_byte. Float constants and math.floor keep each
+            # step on the interpreter's fast float paths, where a float met
+            # with an int, and int(), take slow general ones (floor is int
+            # for these positive values).
+            r, g, b = r * 255.0, g * 255.0, b * 255.0
+            append(tokens[floor(r)] if 0.0 < r < 255.0
+                   else top if r >= 255.0 else bottom)
+            append(tokens[floor(g)] if 0.0 < g < 255.0
+                   else top if g >= 255.0 else bottom)
+            append(tokens[floor(b)] if 0.0 < b < 255.0
+                   else top if b >= 255.0 else bottom)
     return encoding.join(out)
 
 
