@@ -182,7 +182,7 @@ class ScenePlan:
             factors += (s.color.r, s.color.g, s.color.b, s.finish.ambient,
                         s.finish.diffuse, s.finish.specular)
         self.careful = not all(abs(v) <= _COLOUR_RANGE for v in factors)
-        compiled = [_compile_sphere(s, eye_point, color, light, cull)
+        compiled = [_compile_sphere(s, eye_point, color, light, cull, tame)
                     for s in kept]
         self.primary = [p for p, _ in compiled]
         self.shadow = [s for _, s in compiled]
@@ -213,15 +213,15 @@ def _within_culling_range(numbers, spheres):
                     for s in spheres))
 
 
-def _compile_sphere(sphere, eye_point, color, light, cull):
+def _compile_sphere(sphere, eye_point, color, light, cull, tame):
     """Return the two tuples the fast renderer uses for sphere.
 
     For primary rays: f = eye - centre, radius**2, f.f - radius**2 and the
     shading tuple: centre, the ambient term, the colour, the diffuse
     fraction, the light colour times the specular fraction, 1/roughness
-    (None: no highlight) and the shadow tuple. For shadow rays: the centre,
-    radius**2 and, where the plan culls, the sphere's light_cone (else one
-    that culls nothing)."""
+    (None: no highlight), the shadow tuple and the two bounds of
+    own_clearance. For shadow rays: the centre, radius**2 and, where the
+    plan culls, the sphere's light_cone (else one that culls nothing)."""
     center, finish, surface = sphere.center, sphere.finish, sphere.color
     radius_squared = sphere.radius * sphere.radius
     fx = eye_point.x - center.x
@@ -241,10 +241,44 @@ def _compile_sphere(sphere, eye_point, color, light, cull):
     cone = (light_cone(light_point, (center.x, center.y, center.z), sphere.radius)
             if cull else (0.0, 0.0, 0.0, inf, 0.0))
     shadow = (center.x, center.y, center.z, radius_squared) + cone
+    clearance = own_clearance(sphere) if tame else (inf, inf)
     return ((fx, fy, fz, radius_squared,
              (fx * fx + fy * fy + fz * fz) - radius_squared,
-             shading + (shadow,)),
+             shading + (shadow,) + clearance),
             shadow)
+
+
+# Spheres whose centre coordinates and radius lie within this bound get an
+# own_clearance: there every rounding error below stays under a millionth.
+_CLEARANCE_RANGE = 1e9
+_UNIT_ROUNDOFF = 2.0 ** -53
+
+
+def own_clearance(sphere):
+    """Return (least_square, least_slope) for sphere: where a point hit on
+    it has |hit - centre|**2, as the fast path computes it, of at least
+    least_square, and L_dir . N of at least least_slope, the shadow ray
+    from p_e starts outside the sphere heading away from it. As computed,
+    f . L_dir > 1e-300 and f . f - radius**2 > 1e-150 (f = p_e - centre),
+    so in_shadow's test of the point's own sphere finds no hit and need
+    not be made. (inf, inf): never (a centre or radius beyond 1e9).
+
+    Why, with u the unit roundoff, s = SURFACE_OFFSET, rho = |hit - centre|
+    and M the largest centre coordinate: f = (rho + s) * (unit normal) + G,
+    the rounding in the normal, p_e and f giving |G| <= u (4 rho + 2 M +
+    20 s). least_square makes rho >= radius - s/2, so |f| >= radius + 0.4 s
+    and f . f - radius**2 >= 0.8 s radius + 0.16 s**2, beside rounding of
+    at most 5u (radius + 0.4 s)**2. least_slope = 2e-14 + 5u (M + 1) / s
+    makes (rho + s)(L_dir . N - 12u), the least f . L_dir, exceed 1.01 |G|."""
+    center, radius = sphere.center, abs(sphere.radius)
+    largest = max(abs(center.x), abs(center.y), abs(center.z))
+    if not (largest <= _CLEARANCE_RANGE and radius <= _CLEARANCE_RANGE):
+        return inf, inf
+    least_radius = max(0.0, radius - SURFACE_OFFSET / 2)
+    least_square = max(least_radius * least_radius * (1.0 + 1e-12),
+                       _SAFE_SQUARE)
+    return (least_square,
+            2e-14 + 5.0 * _UNIT_ROUNDOFF * (largest + 1.0) / SURFACE_OFFSET)
 
 
 def fast_rows(plan, start, stop, encoding):
@@ -326,7 +360,8 @@ def fast_rows(plan, start, stop, encoding):
                 append(white)
                 continue
             (cx, cy, cz, r, g, b, surface_r, surface_g, surface_b, diffuse,
-             specular_r, specular_g, specular_b, exponent, own) = hit
+             specular_r, specular_g, specular_b, exponent, own,
+             least_square, least_slope) = hit
             # sphere_normal_at_point, then p_e
             nx, ny, nz = hx - cx, hy - cy, hz - cz
             normal_square = nx * nx + ny * ny + nz * nz
@@ -363,7 +398,11 @@ def fast_rows(plan, start, stop, encoding):
                     for shadow in group:
                         (sx, sy, sz, radius_squared,
                          mx, my, mz, limit, reach) = shadow
-                        if (shadow is not own and light_distance < reach
+                        if shadow is own:
+                            if (l_dot_n >= least_slope
+                                    and least_square <= normal_square < inf):
+                                continue  # see own_clearance
+                        elif (light_distance < reach
                                 and ux * mx + uy * my + uz * mz > limit):
                             # Outside the sphere's light_cone (p_e lies on
                             # its own sphere, so inside that one's cone).

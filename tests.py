@@ -73,6 +73,11 @@ def plain_sphere(x, y, z, radius, color=(1.0, 1.0, 1.0),
     return Sphere(Point(x, y, z), radius, Color(*color), Finish(*finish))
 
 
+def random_unit(rng):
+    """Return a random unit Vector, every direction alike."""
+    return normalize_vector(Vector(rng.gauss(0, 1), rng.gauss(0, 1), rng.gauss(0, 1)))
+
+
 # ---------------------------------------------------------------- utility
 
 class TestUtility(unittest.TestCase):
@@ -712,6 +717,67 @@ class TestCast(unittest.TestCase, VectorAssertions):
         one = self.render(spheres, view=view, jobs=1)
         self.assertEqual(one, self.render(spheres, view=view, jobs=2))
         self.assertEqual(one, self.render(spheres, view=view, jobs=3))
+
+    def test_own_clearance_holds_where_it_is_claimed(self):
+        # Wherever own_clearance lets the fast path skip a point's own
+        # sphere, the teaching functions find the shadow ray heading out:
+        # b = f . L_dir > 1e-300 and c = f . f - r**2 > 1e-150, and no hit.
+        # Spheres of radius 1e-4 to 1e9 anywhere within 1e9, hit from eyes
+        # up to 1e16 away (hit points off the surface by up to about 1),
+        # lights nearly at the horizon (L_dir . N a few times least_slope)
+        # or anywhere above it. A least_square that let rho fall to
+        # radius - 2 s, or a least_slope of 0, fails here.
+        rng = random.Random(17)
+        claimed = near_horizon = 0
+        for _ in range(3000):
+            center = Point(*(rng.choice((-1, 1)) * 10 ** rng.uniform(-3, 9)
+                             for _ in range(3)))
+            sphere = plain_sphere(center.x, center.y, center.z,
+                                  10 ** rng.uniform(-4, 9))
+            least_square, least_slope = cast.own_clearance(sphere)
+            radius = sphere.radius
+            away = random_unit(rng)
+            distance = (radius * (1 + 10 ** rng.uniform(-6, 4)) if rng.random() < 0.5
+                        else radius + 10 ** rng.uniform(9, 16))
+            eye = translate_point(center, scale_vector(away, distance))
+            aim = translate_point(center, scale_vector(
+                random_unit(rng), radius * rng.uniform(0.0, 0.999)))
+            hit = collisions.sphere_intersection_point(
+                Ray(eye, vector_from_to(eye, aim)), sphere)
+            if hit is None:
+                continue
+            to_hit = difference_point(hit, center)
+            normal = collisions.sphere_normal_at_point(sphere, hit)
+            p_e = translate_point(hit, scale_vector(normal, cast.SURFACE_OFFSET))
+            slope = (least_slope * 10 ** rng.uniform(0, 3) if rng.random() < 0.5
+                     else rng.random())
+            other = random_unit(rng)  # less its part along the normal
+            sideways = normalize_vector(difference_vector(
+                other, scale_vector(normal, dot_vector(other, normal))))
+            along, across = slope, math.sqrt(max(0.0, 1 - slope * slope))
+            toward = Vector(normal.x * along + sideways.x * across,
+                            normal.y * along + sideways.y * across,
+                            normal.z * along + sideways.z * across)
+            light = translate_point(p_e, scale_vector(toward, 10 ** rng.uniform(-2, 6)))
+            l_dir = normalize_vector(vector_from_to(p_e, light))
+            l_dot_n = dot_vector(normal, l_dir)
+            if not (l_dot_n >= least_slope
+                    and least_square <= dot_vector(to_hit, to_hit) < math.inf):
+                continue
+            claimed += 1
+            near_horizon += l_dot_n < 1e-6
+            f = difference_point(p_e, center)
+            with self.subTest(sphere=sphere, eye=eye, light=light):
+                self.assertGreater(dot_vector(f, l_dir), 1e-300)
+                self.assertGreater(dot_vector(f, f) - radius * radius, 1e-150)
+                self.assertIsNone(collisions.sphere_intersection_t(Ray(p_e, l_dir), sphere))
+        self.assertGreater(claimed, 1000)
+        self.assertGreater(near_horizon, 200)
+        # Beyond 1e9 nothing is claimed.
+        self.assertEqual(cast.own_clearance(plain_sphere(2e9, 0.0, 0.0, 1.0)),
+                         (math.inf, math.inf))
+        self.assertEqual(cast.own_clearance(plain_sphere(0.0, 0.0, 0.0, 2e9)),
+                         (math.inf, math.inf))
 
     def test_culling_moves_no_pixel(self):
         # The plan with its bins and light buffer against the same plan
