@@ -168,6 +168,8 @@ def light_cone(light, center, radius):
 
 # Rows with at most this many spheres' spans are cut at the span edges.
 _FEW_SPANS = 8
+# Each block of this many rows keeps the boxes that reach into it.
+_BLOCK_ROWS = 8
 
 
 class ScreenBins:
@@ -175,7 +177,8 @@ class ScreenBins:
     points (xs[i], ys[j], 0) of the view. Each sphere gets the box of pixel
     columns i0..i1 and rows j0..j1 that its silhouette may cover, from its
     extent in the xz and yz planes; a sphere no primary ray can reach gets
-    none."""
+    none. Each block of _BLOCK_ROWS rows lists the boxes that reach into
+    it, so that a row looks only at those."""
 
     def __init__(self, eye, xs, ys, spheres, items=None, cull=True):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
@@ -190,6 +193,7 @@ class ScreenBins:
         if depth == 0.0 or not cull:  # rays parallel to the view plane
             self.boxes = [(index, 0, len(xs) - 1, 0, len(ys) - 1)
                           for index in range(len(spheres))]
+            self._block_boxes(len(ys), every=True)
             return
         side = 1.0 if depth > 0.0 else -1.0
         columns = _Monotone([(x - ex) / abs(depth) for x in xs])
@@ -204,17 +208,32 @@ class ScreenBins:
             j0, j1 = rows.span(*y_range)
             if i0 <= i1 and j0 <= j1:
                 self.boxes.append((index, i0, i1, j0, j1))
+        self._block_boxes(len(ys))
+
+    def _block_boxes(self, height, every=False):
+        """Fill self.blocks: for each block of rows, the boxes (with their
+        items) that reach into it, in scene order; every=True: all boxes
+        reach every row, and all blocks share one list."""
+        count = (height + _BLOCK_ROWS - 1) // _BLOCK_ROWS
+        if every:
+            shared = [(self.items[index], i0, i1, j0, j1)
+                      for index, i0, i1, j0, j1 in self.boxes]
+            self.blocks = [shared] * count
+            return
+        self.blocks = [[] for _ in range(count)]
+        for index, i0, i1, j0, j1 in self.boxes:
+            box = (self.items[index], i0, i1, j0, j1)
+            for block in range(j0 // _BLOCK_ROWS, j1 // _BLOCK_ROWS + 1):
+                self.blocks[block].append(box)
 
     def rows(self, start, stop):
         """Yield, for each row from start to stop, a list holding for each
         pixel None or the items of the spheres its ray may meet, in scene
         order (pixels may share one list: it is not to be changed)."""
-        active = [(self.items[index], i0, i1, j0, j1)
-                  for index, i0, i1, j0, j1 in self.boxes
-                  if j0 < stop and j1 >= start]
         for j in range(start, stop):
             pixels = [None] * self.width
-            spans = [(item, i0, i1) for item, i0, i1, j0, j1 in active
+            spans = [(item, i0, i1)
+                     for item, i0, i1, j0, j1 in self.blocks[j // _BLOCK_ROWS]
                      if j0 <= j <= j1]
             if len(spans) <= _FEW_SPANS:
                 # Few wide spans (sphere.in's floor covers whole rows): the
