@@ -24,7 +24,7 @@ from collisions import (LightBuffer, ScreenBins, find_intersection_points,
                         light_cone, nearest_root, sphere_normal_at_point)
 from data import Color, Point, Ray, Vector
 from image import P3_TEXT, p3_header, rows_text
-from utility import like, product
+from utility import collector_paused, like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,
                          vector_from_to)
@@ -158,40 +158,43 @@ class ScenePlan:
 
     def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
                  sphere_list, color, light, cull=True):
-        self.width, self.height = width, height
-        self.xs, self.ys = pixel_points(min_x, max_x, min_y, max_y, width,
-                                        height)
-        self.scene = (eye_point, sphere_list, color, light)
-        self.eye = (eye_point.x, eye_point.y, eye_point.z)
-        self.light = (light.pt.x, light.pt.y, light.pt.z)
-        self.light_color = (light.color.r, light.color.g, light.color.b)
-        # A sphere of radius 0 is never hit: it is left out here.
-        kept = [s for s in sphere_list if s.radius * s.radius > 0.0]
-        tame = _within_culling_range(
-            (min_x, max_x, min_y, max_y) + self.eye + self.light, kept)
-        cull = cull and tame
-        # Shadow rays: in a tame scene |q| <= 1e76 and a is 1 (L_dir is a
-        # unit vector), so b > 1e-300 and c > 1e-150 keep q/a and c/q off
-        # zero; elsewhere the early out is not taken.
-        self.heading_away = (1e-300, 1e-150) if tame else (inf, inf)
-        # Where a colour could overflow, a pixel that comes out nan is
-        # handed to cast_ray.
-        factors = [color.r, color.g, color.b,
-                   light.color.r, light.color.g, light.color.b]
-        for s in kept:
-            factors += (s.color.r, s.color.g, s.color.b, s.finish.ambient,
-                        s.finish.diffuse, s.finish.specular)
-        self.careful = not all(abs(v) <= _COLOUR_RANGE for v in factors)
-        compiled = [_compile_sphere(s, eye_point, color, light, cull, tame)
-                    for s in kept]
-        self.primary = [p for p, _ in compiled]
-        self.shadow = [s for _, s in compiled]
-        bounds = [(s.center.x, s.center.y, s.center.z, s.radius) for s in kept]
-        self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
-                               self.primary, cull)
-        # Below a few spheres, trying them all beats looking them up.
-        self.light_buffer = (LightBuffer(self.light, bounds, self.shadow)
-                             if cull and len(kept) > _FEW_SPHERES else None)
+        with collector_paused():  # many objects, no cycles
+            self.width, self.height = width, height
+            self.xs, self.ys = pixel_points(min_x, max_x, min_y, max_y, width,
+                                            height)
+            self.scene = (eye_point, sphere_list, color, light)
+            self.eye = (eye_point.x, eye_point.y, eye_point.z)
+            self.light = (light.pt.x, light.pt.y, light.pt.z)
+            self.light_color = (light.color.r, light.color.g, light.color.b)
+            # A sphere of radius 0 is never hit: it is left out here.
+            kept = [s for s in sphere_list if s.radius * s.radius > 0.0]
+            tame = _within_culling_range(
+                (min_x, max_x, min_y, max_y) + self.eye + self.light, kept)
+            cull = cull and tame
+            # Shadow rays: in a tame scene |q| <= 1e76 and a is 1 (L_dir is a
+            # unit vector), so b > 1e-300 and c > 1e-150 keep q/a and c/q off
+            # zero; elsewhere the early out is not taken.
+            self.heading_away = (1e-300, 1e-150) if tame else (inf, inf)
+            # Where a colour could overflow, a pixel that comes out nan is
+            # handed to cast_ray.
+            factors = [color.r, color.g, color.b,
+                       light.color.r, light.color.g, light.color.b]
+            for s in kept:
+                factors += (s.color.r, s.color.g, s.color.b, s.finish.ambient,
+                            s.finish.diffuse, s.finish.specular)
+            self.careful = not all(abs(v) <= _COLOUR_RANGE for v in factors)
+            compiled = [_compile_sphere(s, eye_point, color, light, cull, tame)
+                        for s in kept]
+            self.primary = [p for p, _ in compiled]
+            self.shadow = [s for _, s in compiled]
+            bounds = [(s.center.x, s.center.y, s.center.z, s.radius)
+                      for s in kept]
+            self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
+                                   self.primary, cull)
+            # Below a few spheres, trying them all beats looking them up.
+            few = len(kept) <= _FEW_SPHERES
+            self.light_buffer = (LightBuffer(self.light, bounds, self.shadow)
+                                 if cull and not few else None)
 
 
 # Culling is exact only where the intersection's rounding stays tiny beside

@@ -32,6 +32,7 @@ import time
 import cast
 import commandline
 import image
+import utility
 from data import Color, Finish, Light, Point, Sphere
 
 # The eleven numbers of a sphere line, in order.
@@ -113,7 +114,7 @@ def load_scene(filename, warn):
     """Return the spheres in the file filename; raise RayCasterError when it
     cannot be read."""
     try:
-        with open(filename, 'rb') as scene:
+        with open(filename, 'rb') as scene, utility.collector_paused():
             return read_spheres(scene_lines(scene), warn)
     except OSError as error:
         raise RayCasterError('cannot read %s: %s'

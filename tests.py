@@ -9,6 +9,7 @@ with fractions, or are the course's own reference images in samples/.
 import contextlib
 import decimal
 import errno
+import gc
 import io
 import math
 import os
@@ -124,6 +125,22 @@ class TestUtility(unittest.TestCase):
     def test_like(self):
         self.assertEqual(utility.like(0.01, 3.0), 0.01)
         self.assertEqual(utility.like(0.01, decimal.Decimal(3)), decimal.Decimal('0.01'))
+
+    def test_collector_paused_leaves_the_collector_as_it_was(self):
+        # Off inside; afterwards on or off as before, also after an error.
+        was_enabled = gc.isenabled()
+        try:
+            for before in (True, False):
+                (gc.enable if before else gc.disable)()
+                with utility.collector_paused():
+                    self.assertFalse(gc.isenabled())
+                self.assertIs(gc.isenabled(), before)
+                with self.assertRaises(KeyError):
+                    with utility.collector_paused():
+                        raise KeyError('inside')
+                self.assertIs(gc.isenabled(), before)
+        finally:
+            (gc.enable if was_enabled else gc.disable)()
 
 
 # ---------------------------------------------------------------- data
