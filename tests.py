@@ -563,7 +563,9 @@ class TestCast(unittest.TestCase, VectorAssertions):
         # Each scene exercises one thing the plan leaves out: a sphere no
         # primary ray reaches (behind the eye), specular 0 (no highlight
         # computed), roughness 0, radius 0, few spheres (no light buffer),
-        # many (light buffer), the shadow early out (every lit point).
+        # many (light buffer), the shadow early out and the own sphere's
+        # clearance (every lit point; test_own_clearance_holds_where_it_is_claimed
+        # tries the clearance near its bounds).
         scenes = {
             'behind the eye': ['0 0 -30 3 1 0 0 0.2 0.4 0.5 0.05', '0 0 5 3 0 1 0 0.2 0.4 0.5 0.05'],
             'specular 0': ['0 0 0 3 1 1 1 0.2 0.4 0 0.05'],
