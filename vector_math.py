@@ -11,13 +11,14 @@ work on decimal.Decimal components as well as on floats.
 """
 
 import math
+import sys
 
 from data import Point, Vector
 from utility import square_root
 
 # Below this squared length, or at infinity, the plain formulas lose digits
 # (subnormal squares) or overflow, so the vector is rescaled first.
-_SMALLEST_SAFE_SQUARE = 2.2250738585072014e-308  # sys.float_info.min
+SMALLEST_SAFE_SQUARE = sys.float_info.min  # 2.2250738585072014e-308
 
 
 def scale_vector(vector, scalar):
@@ -34,7 +35,7 @@ def length_vector(vector):
     """Return the length (magnitude) of vector, correct even where its
     squared length would overflow or underflow."""
     square = dot_vector(vector, vector)
-    if _SMALLEST_SAFE_SQUARE <= square < math.inf:
+    if SMALLEST_SAFE_SQUARE <= square < math.inf:
         return square_root(square)
     largest, shrunk = _rescale(vector)
     if shrunk is None:
@@ -46,7 +47,7 @@ def normalize_vector(vector):
     """Return the vector of length 1 that points the way vector does; a
     vector with no direction (zero, or not finite) comes back as zero."""
     square = dot_vector(vector, vector)
-    if _SMALLEST_SAFE_SQUARE <= square < math.inf:
+    if SMALLEST_SAFE_SQUARE <= square < math.inf:
         return scale_vector(vector, 1 / square_root(square))
     largest, shrunk = _rescale(vector)
     if shrunk is None or not math.isfinite(largest):
