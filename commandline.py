@@ -1,10 +1,5 @@
-"""Command-line processing for ray_caster.py, as pure functions.
-
-    python ray_caster.py <filename> [-eye x y z]
-        [-view min_x max_x min_y max_y width height]
-        [-light x y z r g b] [-ambient r g b] [-o FILE] [-j N] [-q]
-    python ray_caster.py --compare <a.ppm> <b.ppm> [-o difference.png]
-    python ray_caster.py --help
+"""Command-line processing for ray_caster.py, as pure functions. The usage
+lines, every flag and the exit codes are in HELP, what --help prints.
 
 Rules: the first argument is the scene file; the flags may follow in any
 order, and a repeated flag takes its last values. A flag takes the words
@@ -32,17 +27,26 @@ DEFAULT_AMBIENT = (1.0, 1.0, 1.0)
 DEFAULT_OUTPUT = 'image.ppm'
 
 # A number as people write one in a scene file or on a command line: digits
-# with an optional point and exponent. Python's float() also takes "nan",
-# "inf", "1_000" and non-ASCII digits, none of which belong here.
-_NUMBER = re.compile(r'[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?')
+# with an optional point and exponent, such as 1, -0.5, .5, 2. or 1e-3.
+# Python's float() also takes "nan", "inf", "1_000" and non-ASCII digits,
+# none of which belong here; over these characters alone it takes exactly
+# the plain decimal numbers (tests.py checks every short string of them),
+# and checking a whole line of numbers at once is much faster than
+# matching each word against a full pattern.
+_NUMBER_CHARACTERS = r'0-9eE+\-.'
+NUMBER = re.compile(r'[%s]+' % _NUMBER_CHARACTERS)
+NUMBERS_LINE = re.compile(r'[%s \t\r\n\f\v]*' % _NUMBER_CHARACTERS)
 
 
 def parse_number(text):
     """Return text as a finite float, or None when it is not a number in
     plain decimal notation or is too large for a float (1e400)."""
-    if _NUMBER.fullmatch(text) is None:
+    if NUMBER.fullmatch(text) is None:
         return None
-    value = float(text)
+    try:
+        value = float(text)
+    except ValueError:  # such as "1e", "+-1" or "."
+        return None
     return value if math.isfinite(value) else None
 
 
@@ -77,12 +81,18 @@ HELP_FLAGS = ('-h', '--help')
 COMPARE_FLAG = '--compare'
 COMPARE_USAGE = ('usage: python ray_caster.py --compare <a.ppm> <b.ppm> '
                  '[-o difference.png]')
+# The usage --help gives: the assignment's line with this program's own
+# flags, the compare mode's line and the help's.
+FULL_USAGE = '\n'.join([
+    USAGE + ' [-o FILE] [-j N] [-q]',
+    COMPARE_USAGE.replace('usage:', '      '),
+    '       python ray_caster.py --help'])
 
 # The largest image rendered: a 10000 x 10000 picture takes a gigabyte of
 # P3 text and several minutes; a larger view is refused before any work.
 MAX_PIXELS = 100_000_000
 
-HELP = USAGE + '''
+HELP = FULL_USAGE + '''
 
 Reads a file of spheres (one a line: x y z radius r g b ambient diffuse
 specular roughness), casts a ray through every pixel of the view and writes
@@ -103,8 +113,7 @@ the image: image.ppm (P3) by default.
 A missing or bad value takes its default; the flags may come in any order.
 Lines of the scene file that are not eleven numbers are reported and skipped.
 
-  python ray_caster.py --compare a.ppm b.ppm [-o difference.png]
-                        compare two PPM images (P3 or P6): size, pixels that
+  --compare a.ppm b.ppm compare two PPM images (P3 or P6): size, pixels that
                         differ, largest channel difference; -o writes a
                         picture of where they differ
 

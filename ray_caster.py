@@ -1,11 +1,10 @@
 """The ray caster: reads a file of spheres, casts the scene and writes the
 image, image.ppm (P3) in the current directory unless -o names another file.
 
-    python ray_caster.py <filename> [-eye x y z]
-        [-view min_x max_x min_y max_y width height]
-        [-light x y z r g b] [-ambient r g b] [-o FILE] [-j N] [-q]
-    python ray_caster.py --compare <a.ppm> <b.ppm> [-o difference.png]
-    python ray_caster.py --help
+    python ray_caster.py <filename> [flags]
+
+The flags, the --compare mode and the exit codes are in commandline.HELP
+(python ray_caster.py --help).
 
 Each line of the scene file is one sphere: eleven numbers,
 x y z radius r g b ambient diffuse specular roughness. A line that is not
@@ -14,35 +13,24 @@ exactly eleven finite numbers is reported and skipped.
 The image is written to a temporary file beside the output and renamed over
 it only when complete, so that a run that fails or is interrupted leaves the
 previous image as it was. Every problem ends in one line on standard error.
-
-Exit codes: 0 image written (with --compare: the same), 1 error (with
---compare: they differ), 2 usage, 130 interrupted, 143 terminated.
 """
 
 import contextlib
 import errno
 import math
 import os
-import re
 import signal
 import sys
 import tempfile
 import time
 
-import cast
 import commandline
 import image
-import utility
+import render
 from data import Color, Finish, Light, Point, Sphere
 
 # The eleven numbers of a sphere line, in order.
 SPHERE_FIELDS = 11
-
-# Only these characters can make up a line of decimal numbers. Within them
-# float() accepts just the plain decimal notation commandline.parse_number
-# takes (no "nan", "inf", "1_000" or other digits), and checking the line at
-# once is much faster than matching each word.
-_NUMBER_CHARACTERS = re.compile(r'[0-9eE+\-. \t\r\n\f\v]*')
 
 # A scene line longer than this cannot be a sphere a person wrote; it is
 # reported as malformed without being held in memory whole.
@@ -61,13 +49,22 @@ class Terminated(BaseException):
     only the cleanup code sees it on its way out)."""
 
 
+def cannot(verb, name, error):
+    """Return the message for a file that cannot be read or written:
+    'cannot VERB NAME: reason', the reason from the OSError or ValueError."""
+    reason = getattr(error, 'strerror', None) or error
+    shown = name if name.isprintable() else repr(name)
+    return 'cannot %s %s: %s' % (verb, shown, reason)
+
+
 # ---------------------------------------------------------------- the scene
 
 def sphere_from_line(line):
     """Return the Sphere a scene line describes, or None when the line is
     not exactly eleven finite numbers."""
     words = line.split()
-    if len(words) != SPHERE_FIELDS or _NUMBER_CHARACTERS.fullmatch(line) is None:
+    if (len(words) != SPHERE_FIELDS
+            or commandline.NUMBERS_LINE.fullmatch(line) is None):
         return None
     try:
         numbers = [float(word) for word in words]
@@ -114,13 +111,10 @@ def load_scene(filename, warn):
     """Return the spheres in the file filename; raise RayCasterError when it
     cannot be read."""
     try:
-        with open(filename, 'rb') as scene, utility.collector_paused():
+        with open(filename, 'rb') as scene, render.collector_paused():
             return read_spheres(scene_lines(scene), warn)
-    except OSError as error:
-        raise RayCasterError('cannot read %s: %s'
-                             % (filename, error.strerror or error))
-    except ValueError as error:  # a name no file can have ("embedded null byte")
-        raise RayCasterError('cannot read %r: %s' % (filename, error))
+    except (OSError, ValueError) as error:  # ValueError: "embedded null byte"
+        raise RayCasterError(cannot('read', filename, error))
 
 
 # ---------------------------------------------------------------- the output
@@ -175,7 +169,7 @@ def write_image(stream, plan, jobs, kind, progress):
     PNG, calling progress(rows done) after each block of rows."""
     if kind == 'png':
         writer = image.PngWriter(stream, plan.width, plan.height)
-        chunks = cast.cast_chunks(plan, image.PNG_DATA, jobs)
+        chunks = render.cast_chunks(plan, image.PNG_DATA, jobs)
         with contextlib.closing(chunks):
             for rows, data in chunks:
                 writer.write(data)
@@ -183,7 +177,7 @@ def write_image(stream, plan, jobs, kind, progress):
         writer.close()
         return
     stream.write(image.p3_header(plan.width, plan.height).encode('ascii'))
-    chunks = cast.cast_chunks(plan, image.P3_TEXT, jobs)
+    chunks = render.cast_chunks(plan, image.P3_TEXT, jobs)
     with contextlib.closing(chunks):
         for rows, text in chunks:
             stream.write(text.encode('ascii'))
@@ -195,16 +189,27 @@ def image_kind(path):
     return 'png' if path.lower().endswith('.png') else 'ppm'
 
 
+# The progress line appears once a render has run this many seconds; the
+# environment variable RAY_CASTER_PROGRESS_AFTER sets another (0: from the
+# first block of rows on).
+PROGRESS_AFTER = 0.5
+# It is redrawn at most once in this many seconds.
+_PROGRESS_EVERY = 0.1
+
+
 class Progress:
     """A one-line progress display on a terminal: percent, rows, elapsed
     time and an estimate of what is left, shown once a render has run for
-    half a second, updated in place at most ten times a second, cleared at
-    the end. It prints nothing when the stream is not a terminal."""
+    progress_after() seconds, updated in place at most ten times a second,
+    cleared at the end. It prints nothing when the stream is not a
+    terminal."""
 
     def __init__(self, stream, total, active):
         self.stream, self.total = stream, total
         self.active = active and _is_terminal(stream)
-        self.start = self.shown = time.monotonic()
+        self.after = progress_after()
+        self.start = time.monotonic()
+        self.shown = None  # when the line was last drawn
         self.visible = False
 
     def __call__(self, rows):
@@ -212,7 +217,8 @@ class Progress:
             return
         now = time.monotonic()
         elapsed = now - self.start
-        if elapsed < 0.5 or now - self.shown < 0.1:
+        if elapsed < self.after or (self.shown is not None
+                                    and now - self.shown < _PROGRESS_EVERY):
             return
         left = elapsed * (self.total - rows) / max(rows, 1)
         self.stream.write('\rrendering %3d%%  %d/%d rows  %s elapsed, about %s left'
@@ -229,6 +235,14 @@ class Progress:
             self.visible = False
 
 
+def progress_after():
+    """Return the seconds after which a render shows its progress line:
+    RAY_CASTER_PROGRESS_AFTER when it is a number of seconds (0 or more),
+    else PROGRESS_AFTER."""
+    value = commandline.parse_number(os.environ.get('RAY_CASTER_PROGRESS_AFTER', ''))
+    return PROGRESS_AFTER if value is None or value < 0 else value
+
+
 def _is_terminal(stream):
     """Return True when stream is a terminal."""
     try:
@@ -242,7 +256,7 @@ def _clock(seconds):
     return '%d:%02d' % divmod(int(seconds), 60)
 
 
-def render(settings, spheres, warn):
+def render_image(settings, spheres, warn):
     """Render the scene to settings.output; raise OSError when it cannot be
     written."""
     eye = Point(*settings.eye)
@@ -250,7 +264,7 @@ def render(settings, spheres, warn):
     light = Light(Point(x, y, z), Color(r, g, b))
     ambient = Color(*settings.ambient)
     start = time.monotonic()
-    plan = cast.ScenePlan(*settings.view, eye, spheres, ambient, light)
+    plan = render.ScenePlan(*settings.view, eye, spheres, ambient, light)
     progress = Progress(sys.stderr, plan.height, not settings.quiet)
     try:
         with replacing(settings.output) as stream:
@@ -274,7 +288,7 @@ def read_image(path):
             data = stream.read()
         return image.read_ppm(data)
     except OSError as error:
-        raise RayCasterError('cannot read %s: %s' % (path, error.strerror or error))
+        raise RayCasterError(cannot('read', path, error))
     except image.ImageError as error:
         raise RayCasterError('%s: %s' % (path, error))
 
@@ -310,8 +324,7 @@ def compare_images(settings, say, warn):
                     stream.write(image.p3_header(w1, h1).encode('ascii'))
                     stream.write(''.join('%d\n' % v for v in picture).encode('ascii'))
         except OSError as error:
-            warn('ray_caster: cannot write %s: %s'
-                 % (settings.output, error.strerror or error))
+            warn('ray_caster: ' + cannot('write', settings.output, error))
             return EXIT_USAGE
     return EXIT_OK if pixels == 0 else EXIT_ERROR
 
@@ -349,13 +362,12 @@ def run(argv, warn):
         if not spheres:
             warn('ray_caster: %s holds no spheres; the image is all background'
                  % settings.filename)
-        render(settings, spheres, warn)
+        render_image(settings, spheres, warn)
     except RayCasterError as error:
         warn('ray_caster: %s' % error)
         return EXIT_ERROR
     except OSError as error:
-        warn('ray_caster: cannot write %s: %s'
-             % (settings.output, error.strerror or error))
+        warn('ray_caster: ' + cannot('write', settings.output, error))
         return EXIT_ERROR
     return EXIT_OK
 
@@ -372,13 +384,16 @@ def main(argv=None):
     def terminate(signum, frame):
         raise Terminated()
 
-    saved = _handle_signals(signal.getsignal(signal.SIGINT), terminate)
+    saved = render.set_signal_handlers({
+        signal.SIGINT: signal.getsignal(signal.SIGINT),
+        signal.SIGTERM: terminate})
     try:
         try:
             return run(argv, warn)
         finally:
             # From here on a further signal could only cut the exit short.
-            _handle_signals(signal.SIG_IGN, signal.SIG_IGN)
+            render.set_signal_handlers({signal.SIGINT: signal.SIG_IGN,
+                                        signal.SIGTERM: signal.SIG_IGN})
     except KeyboardInterrupt:
         warn('interrupted')
         return EXIT_INTERRUPTED
@@ -386,17 +401,7 @@ def main(argv=None):
         warn('terminated')
         return EXIT_TERMINATED
     finally:
-        _handle_signals(*saved)
-
-
-def _handle_signals(interrupt, terminate):
-    """Set the SIGINT and SIGTERM handlers and return the previous ones
-    (nothing is set outside the main thread, where Python cannot)."""
-    try:
-        return (signal.signal(signal.SIGINT, interrupt or signal.SIG_DFL),
-                signal.signal(signal.SIGTERM, terminate or signal.SIG_DFL))
-    except ValueError:
-        return None, None
+        render.set_signal_handlers(saved)
 
 
 if __name__ == '__main__':

@@ -4,12 +4,8 @@ epsilon_equal is the course's tolerant comparison of two floats; the data
 classes use it in their __eq__ methods and the tests use it everywhere.
 square_root and product work for floats and decimal.Decimal alike, so that
 the teaching functions can also run at 50 digits to give an exact image.
-collector_paused keeps Python's cycle collector out of the way of reading a
-scene and building its plan.
 """
 
-import contextlib
-import gc
 import math
 
 EPSILON = 0.00001
@@ -47,21 +43,3 @@ def like(value, example):
     if isinstance(example, float) or not hasattr(example, 'sqrt'):
         return value
     return type(example)(repr(value))
-
-
-@contextlib.contextmanager
-def collector_paused():
-    """Run the block with Python's cyclic garbage collector off, and leave
-    it as it was (on or off) afterwards.
-
-    For blocks that make many long-lived objects and no reference cycles,
-    such as reading a scene and building its plan: there the collector
-    walks the objects made so far again and again and finds nothing to
-    free (at 100,000 spheres, a tenth of the work)."""
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_enabled:
-            gc.enable()

@@ -31,7 +31,7 @@ SAMPLES = os.path.join(ROOT, 'samples')
 sys.path.insert(0, ROOT)
 
 import ray_caster  # noqa: E402  (after the path is set)
-from cast import ScenePlan, cast_chunks  # noqa: E402
+from render import ScenePlan, cast_chunks  # noqa: E402
 from image import P3_TEXT  # noqa: E402
 from data import Color, Light, Point  # noqa: E402
 
@@ -49,7 +49,7 @@ with open('image.ppm', 'w') as out:
     cast.cast_all_rays(-10.0, 10.0, -7.5, 7.5, 512, 384, Point(0.0, 0.0, -14.0),
                        spheres, Color(1.0, 1.0, 1.0),
                        Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)),
-                       out, teaching=True)
+                       out)
 ''' % ROOT
 
 

@@ -31,6 +31,7 @@ import cast  # noqa: E402  (after the path is set)
 import collisions  # noqa: E402
 import commandline  # noqa: E402
 import ray_caster  # noqa: E402
+import render as fast_renderer  # noqa: E402
 from data import Color, Finish, Light, Point, Sphere  # noqa: E402
 
 SMALL = '-view 0.05859357 0.44921857 2.03125 2.421875 20 20'
@@ -120,15 +121,17 @@ def render(arguments, path):
         stable = collisions.sphere_intersection_t
         collisions.sphere_intersection_t = textbook_t
         try:
-            cast.cast_all_rays(*arguments, out, teaching=True)
+            cast.cast_all_rays(*arguments, out)
         finally:
             collisions.sphere_intersection_t = stable
     elif path == 'exact':
         with decimal.localcontext() as context:
             context.prec = 50
-            cast.cast_all_rays(*decimal_arguments(arguments), out, teaching=True)
+            cast.cast_all_rays(*decimal_arguments(arguments), out)
+    elif path == 'teaching':
+        cast.cast_all_rays(*arguments, out)
     else:
-        cast.cast_all_rays(*arguments, out, teaching=path == 'teaching')
+        out.write(fast_renderer.image_text(fast_renderer.ScenePlan(*arguments)))
     return out.getvalue(), time.perf_counter() - start
 
 

@@ -1,0 +1,409 @@
+"""Which spheres a ray can meet: the structures that let the fast renderer
+(render.py) leave out the spheres a ray cannot hit.
+
+- ScreenBins: for the primary rays, from the eye through the view's
+  pixels, the box of pixels each sphere's silhouette may cover;
+- LightBuffer (Haines and Greenberg): for shadow rays, each sphere's
+  angular extent seen from the light, on a grid;
+- light_cone: per sphere, the cone of directions from the light that it
+  fills, a cheaper test for one shadow ray and one sphere;
+- own_clearance: per sphere, bounds past which the shadow ray of a point
+  lit on it provably leaves it, so that its own shadow test can be left out;
+- the early-out thresholds for a shadow ray that leaves a sphere from
+  outside (AWAY_LEAST_B, AWAY_LEAST_C).
+
+Every answer is conservative: it may name a sphere the ray misses, never
+leave out one it meets as collisions.sphere_intersection_t computes it,
+rounding and all, so that the renderer that uses them gives the same bytes
+as one that tries every sphere. Every angular bound is widened by MARGIN,
+far beyond the rounding error of the intersection test.
+
+Ranges this guarantees:
+- the screen bins, the light buffer, the cones and the early out hold when
+  every coordinate and radius of the view, eye, light and spheres lies
+  within CULLING_RANGE (1e75) and the eye lies at least 1/CULLING_RANGE off
+  the view plane (within_culling_range tells); beyond, every ray must try
+  every sphere;
+- own_clearance holds for spheres whose centre coordinates and radius lie
+  within CLEARANCE_RANGE (1e9); beyond, it claims nothing.
+
+Key: u, v are coordinates across a direction, w along it; a slope is U/V
+for a direction (U, V); m is the unit vector from the light to a centre.
+"""
+
+import bisect
+import math
+
+from cast import SURFACE_OFFSET
+from vector_math import SMALLEST_SAFE_SQUARE
+
+# Widening of every angular bound, far beyond the rounding error of the
+# intersection test, so that culling never drops a sphere the test would hit.
+MARGIN = 1e-9
+
+# Below this half-angle, cos(angle + MARGIN) and cos(angle) are too close
+# for a float to tell apart safely: such cones are not used.
+NARROWEST_CONE = 1e-4
+
+# A light cone is trusted only for lights nearer than the sphere's gap to
+# the light times this: the rounding of a unit direction, which bends a
+# ray by about 1e-16 of its length, stays far inside the margin there.
+CONE_REACH = 1e4
+
+# Culling is exact only where the intersection's rounding stays tiny beside
+# the margin: with every coordinate and radius within this bound no product
+# in sphere_intersection_t (the largest, a * discriminant, is of the fourth
+# power) can overflow, and with the eye this far off the view plane none of
+# the primary rays' squared lengths can underflow.
+CULLING_RANGE = 1e75
+
+# A shadow ray that starts outside a sphere (c > 0) heading away from its
+# centre (b > 0) has two negative roots. Within CULLING_RANGE, |q| <= 1e76
+# and a = 1 (L_dir is a unit vector), so b above AWAY_LEAST_B and c above
+# AWAY_LEAST_C keep q/a and c/q from rounding to zero: as computed, no hit.
+AWAY_LEAST_B = 1e-300
+AWAY_LEAST_C = 1e-150
+
+# Spheres whose centre coordinates and radius lie within this bound get an
+# own_clearance: there every rounding error below stays under a millionth.
+CLEARANCE_RANGE = 1e9
+_UNIT_ROUNDOFF = 2.0 ** -53
+# What own_clearance adds to its bounds beyond the rounding it accounts for.
+_LEAST_SLOPE_SPARE = 2e-14
+_LEAST_SQUARE_SPARE = 1e-12
+
+# Rows with at most this many spheres' spans are cut at the span edges.
+_FEW_SPANS = 8
+# Each block of this many rows keeps the boxes that reach into it.
+_BLOCK_ROWS = 8
+# The light buffer's grid has at most this many cells a side.
+_GRID_SIDE = 512
+
+
+def within_culling_range(numbers, spheres, eye_z):
+    """Return True when the numbers (view, eye and light coordinates) and
+    the spheres (x, y, z, radius tuples) lie within CULLING_RANGE and eye_z
+    at least 1/CULLING_RANGE off the view plane: where culling leaves out
+    no sphere that the floats would hit."""
+    limit = CULLING_RANGE
+    return (all(abs(number) <= limit for number in numbers)
+            and abs(eye_z) >= 1 / limit
+            and all(abs(x) <= limit and abs(y) <= limit and abs(z) <= limit
+                    and abs(radius) <= limit for x, y, z, radius in spheres))
+
+
+def slope_range(u, v, radius):
+    """Return (low, high), the range of slopes U/V over the directions (U, V)
+    with V > 0 from the origin of a plane whose rays meet the circle of
+    centre (u, v) and this radius, widened by a small margin; either end may
+    be infinite; None when no such ray meets it. An origin inside or on the
+    circle gives (-inf, inf)."""
+    radius = abs(radius)
+    if v > radius * 2.0:
+        # Wholly in front: the slopes s of the two tangents solve
+        # (u - s v)**2 = r**2 (1 + s**2), a quadratic with no angles to take.
+        # Its rounding error is far below the margin, which grows with the
+        # slope as the angle's derivative 1 + s**2 does.
+        depth = v * v - radius * radius
+        spread = radius * math.sqrt(u * u + depth)
+        low, high = (u * v - spread) / depth, (u * v + spread) / depth
+        low, high = (low - MARGIN * (1.0 + low * low),
+                     high + MARGIN * (1.0 + high * high))
+        if low <= high:
+            return low, high
+        return -math.inf, math.inf  # overflow: nothing can be left out
+    distance = math.hypot(u, v)
+    if not (distance > radius * (1.0 + MARGIN) and distance < math.inf):
+        return -math.inf, math.inf  # inside, or beyond what floats hold
+    centre = math.atan2(u, v)
+    spread = math.asin(radius / distance) + MARGIN
+    low, high = centre - spread, centre + spread
+    if low >= math.pi / 2 or high <= -math.pi / 2:
+        return None
+    low = -math.inf if low <= -math.pi / 2 else math.tan(low)
+    high = math.inf if high >= math.pi / 2 else math.tan(high)
+    return (low - MARGIN * (1.0 + abs(low)), high + MARGIN * (1.0 + abs(high)))
+
+
+# A cone that culls nothing: every shadow ray tries the sphere.
+NO_CONE = (0.0, 0.0, 0.0, math.inf, 0.0)
+
+
+def light_cone(light, center, radius):
+    """Return (mx, my, mz, limit, reach) for a sphere seen from a light: m
+    the unit vector from the light to the centre, and a shadow ray of unit
+    direction u (from a point toward the light) cannot meet the sphere on
+    its way when u.m > limit and the light is nearer than reach.
+
+    The cone is widened by the margin. reach keeps the sphere far from the
+    light beside the way's length (gap > (way + distance) / CONE_REACH),
+    so that neither the rounding of u, which bends the way by about 1e-16
+    of its length near the light, nor that of the intersection test can
+    carry a hit across the margin. NO_CONE where the cone is too narrow for
+    the widening to show in a cosine (under NARROWEST_CONE radians) or the
+    light is inside or on the sphere."""
+    mx, my, mz = center[0] - light[0], center[1] - light[1], center[2] - light[2]
+    distance = math.sqrt(mx * mx + my * my + mz * mz)
+    radius = abs(radius)
+    if not (distance > radius * (1.0 + MARGIN) and distance < math.inf):
+        return NO_CONE
+    spread = math.asin(radius / distance)
+    if spread < NARROWEST_CONE:
+        return NO_CONE
+    # The way to the light runs from the light along -u, inside the cone
+    # when (-u).m >= cos(spread + margin).
+    gap = distance * (1.0 - MARGIN) - radius
+    return (mx / distance, my / distance, mz / distance,
+            -math.cos(spread + MARGIN), gap * CONE_REACH - distance)
+
+
+def own_clearance(sphere):
+    """Return (least_square, least_slope) for sphere: where a point hit on
+    it has |hit - centre|**2, as the fast path computes it, of at least
+    least_square, and L_dir . N of at least least_slope, the shadow ray
+    from p_e starts outside the sphere heading away from it. As computed,
+    f . L_dir > AWAY_LEAST_B and f . f - radius**2 > AWAY_LEAST_C (f = p_e -
+    centre), so in_shadow's test of the point's own sphere finds no hit
+    and need not be made. (inf, inf): never (a centre or radius beyond
+    CLEARANCE_RANGE).
+
+    Why, with u the unit roundoff, s = SURFACE_OFFSET, rho = |hit - centre|
+    and M the largest centre coordinate: f = (rho + s) * (unit normal) + G,
+    the rounding in the normal, p_e and f giving |G| <= u (4 rho + 2 M +
+    20 s). least_square makes rho >= radius - s/2, so |f| >= radius + 0.4 s
+    and f . f - radius**2 >= 0.8 s radius + 0.16 s**2, beside rounding of
+    at most 5u (radius + 0.4 s)**2. least_slope = 2e-14 + 5u (M + 1) / s
+    makes (rho + s)(L_dir . N - 12u), the least f . L_dir, exceed 1.01 |G|."""
+    center, radius = sphere.center, abs(sphere.radius)
+    largest = max(abs(center.x), abs(center.y), abs(center.z))
+    if not (largest <= CLEARANCE_RANGE and radius <= CLEARANCE_RANGE):
+        return math.inf, math.inf
+    least_radius = max(0.0, radius - SURFACE_OFFSET / 2)
+    least_square = max(least_radius * least_radius * (1.0 + _LEAST_SQUARE_SPARE),
+                       SMALLEST_SAFE_SQUARE)
+    return (least_square, _LEAST_SLOPE_SPARE
+            + 5.0 * _UNIT_ROUNDOFF * (largest + 1.0) / SURFACE_OFFSET)
+
+
+# ------------------------------------------------------------ primary rays
+
+class ScreenBins:
+    """The spheres each primary ray may meet: the rays from eye through the
+    points (xs[i], ys[j], 0) of the view. Each sphere gets the box of pixel
+    columns i0..i1 and rows j0..j1 that its silhouette may cover, from its
+    extent in the xz and yz planes; a sphere no primary ray can reach gets
+    none. Each block of _BLOCK_ROWS rows lists the boxes that reach into
+    it, so that a row looks only at those."""
+
+    def __init__(self, eye, xs, ys, spheres, items=None, cull=True):
+        """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
+        and spheres, a list of (x, y, z, radius) tuples; the pixels list
+        items[index] for each sphere (by default its index); cull=False puts
+        every sphere in every pixel."""
+        self.width = len(xs)
+        self.items = list(range(len(spheres))) if items is None else items
+        ex, ey, ez = eye
+        depth = 0.0 - ez  # the z component of every primary ray
+        self.boxes = []
+        if depth == 0.0 or not cull:  # rays parallel to the view plane
+            self.boxes = [(index, 0, len(xs) - 1, 0, len(ys) - 1)
+                          for index in range(len(spheres))]
+            self._block_boxes(len(ys), every=True)
+            return
+        side = 1.0 if depth > 0.0 else -1.0
+        columns = _Monotone([(x - ex) / abs(depth) for x in xs])
+        rows = _Monotone([(y - ey) / abs(depth) for y in ys])
+        for index, (x, y, z, radius) in enumerate(spheres):
+            # An overflowing difference makes slope_range give every slope.
+            x_range = slope_range(x - ex, (z - ez) * side, radius)
+            y_range = slope_range(y - ey, (z - ez) * side, radius)
+            if x_range is None or y_range is None:
+                continue
+            i0, i1 = columns.span(*x_range)
+            j0, j1 = rows.span(*y_range)
+            if i0 <= i1 and j0 <= j1:
+                self.boxes.append((index, i0, i1, j0, j1))
+        self._block_boxes(len(ys))
+
+    def _block_boxes(self, height, every=False):
+        """Fill self.blocks: for each block of rows, the boxes (with their
+        items) that reach into it, in scene order; every=True: all boxes
+        reach every row, and all blocks share one list."""
+        count = (height + _BLOCK_ROWS - 1) // _BLOCK_ROWS
+        if every:
+            shared = [(self.items[index], i0, i1, j0, j1)
+                      for index, i0, i1, j0, j1 in self.boxes]
+            self.blocks = [shared] * count
+            return
+        self.blocks = [[] for _ in range(count)]
+        for index, i0, i1, j0, j1 in self.boxes:
+            box = (self.items[index], i0, i1, j0, j1)
+            for block in range(j0 // _BLOCK_ROWS, j1 // _BLOCK_ROWS + 1):
+                self.blocks[block].append(box)
+
+    def rows(self, start, stop):
+        """Yield, for each row from start to stop, a list holding for each
+        pixel None or the items of the spheres its ray may meet, in scene
+        order (pixels may share one list: it is not to be changed)."""
+        for j in range(start, stop):
+            pixels = [None] * self.width
+            spans = [(item, i0, i1)
+                     for item, i0, i1, j0, j1 in self.blocks[j // _BLOCK_ROWS]
+                     if j0 <= j <= j1]
+            if len(spans) <= _FEW_SPANS:
+                # Few wide spans (sphere.in's floor covers whole rows): the
+                # pixels between two span edges share one list.
+                edges = sorted({i0 for _, i0, _ in spans}
+                               | {i1 + 1 for _, _, i1 in spans})
+                for left, right in zip(edges, edges[1:]):
+                    items = [item for item, i0, i1 in spans if i0 <= left <= i1]
+                    if items:
+                        pixels[left:right] = [items] * (right - left)
+            else:
+                for item, i0, i1 in spans:
+                    for i in range(i0, i1 + 1):
+                        if pixels[i] is None:
+                            pixels[i] = [item]
+                        else:
+                            pixels[i].append(item)
+            yield pixels
+
+
+class _Monotone:
+    """A list of values sorted up or down, searched for the indices whose
+    values lie in a range."""
+
+    def __init__(self, values):
+        self.descending = len(values) > 1 and values[0] > values[-1]
+        self.keys = [-v for v in values] if self.descending else values
+
+    def span(self, low, high):
+        """Return (first, last), the indices whose values lie in
+        [low, high]; first > last when none do."""
+        if self.descending:
+            low, high = -high, -low
+        first = bisect.bisect_left(self.keys, low)
+        return first, bisect.bisect_right(self.keys, high) - 1
+
+
+# ------------------------------------------------------------ shadow rays
+
+class LightBuffer:
+    """The spheres that may lie between a point and a light (Haines and
+    Greenberg's light buffer): each sphere's angular extent seen from the
+    light, on a grid over the plane one unit along the axis from the light
+    to the scene."""
+
+    def __init__(self, light, spheres, items=None):
+        """Build the buffer for light (x, y, z) and spheres, a list of
+        (x, y, z, radius) tuples; it names items[index] for each sphere (by
+        default its index)."""
+        self.light = light
+        items = list(range(len(spheres))) if items is None else items
+        self.always = []
+        lx, ly, lz = light
+        if not spheres:
+            self.axis = None
+            return
+        sx = sum(s[0] for s in spheres) / len(spheres) - lx
+        sy = sum(s[1] for s in spheres) / len(spheres) - ly
+        sz = sum(s[2] for s in spheres) / len(spheres) - lz
+        self.axis = _orthonormal_basis(sx, sy, sz)
+        (e1x, e1y, e1z), (e2x, e2y, e2z), (ax, ay, az) = self.axis
+        boxes = []
+        for item, (x, y, z, radius) in zip(items, spheres):
+            x, y, z = x - lx, y - ly, z - lz
+            w = x * ax + y * ay + z * az
+            u, v = x * e1x + y * e1y + z * e1z, x * e2x + y * e2y + z * e2z
+            if not math.isfinite(u + v + w):
+                self.always.append(item)  # beyond what floats hold
+                continue
+            u_range = slope_range(u, w, radius)
+            v_range = slope_range(v, w, radius)
+            if u_range is None or v_range is None:
+                continue  # wholly behind the light: it blocks nothing ahead
+            if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
+                self.always.append(item)
+            else:
+                boxes.append((item, u_range, v_range))
+        self._grid(boxes)
+
+    def coordinates(self, x, y, z):
+        """Return the (u, v, w) components of a vector along the axes."""
+        e1, e2, a = self.axis
+        return (x * e1[0] + y * e1[1] + z * e1[2],
+                x * e2[0] + y * e2[1] + z * e2[2],
+                x * a[0] + y * a[1] + z * a[2])
+
+    def _grid(self, boxes):
+        """Spread the boxes over a square grid of about four cells per box,
+        kept as one flat list of (side + 1) ** 2 cells (None when empty)."""
+        self.origin, self.cell_size, self.side = (0.0, 0.0), 1.0, 0
+        self.cells = [None]
+        if not boxes:
+            return
+        u0 = min(b[1][0] for b in boxes)
+        v0 = min(b[2][0] for b in boxes)
+        extent = max(max(b[1][1] for b in boxes) - u0,
+                     max(b[2][1] for b in boxes) - v0)
+        side = max(1, min(_GRID_SIDE, int(math.sqrt(len(boxes)) * 2)))
+        size = (extent / side) or 1.0
+        if not size < math.inf:  # the boxes span more than floats hold
+            self.always.extend(b[0] for b in boxes)
+            return
+        self.origin, self.cell_size, self.side = (u0, v0), size, side + 1
+        cells = self.cells = [None] * (side + 1) ** 2
+        crowded = side * side // 4 + 4
+        floor = math.floor
+        for item, (ul, uh), (vl, vh) in boxes:
+            i0, i1 = floor((ul - u0) / size), min(side, floor((uh - u0) / size))
+            j0, j1 = floor((vl - v0) / size), min(side, floor((vh - v0) / size))
+            if (i1 - i0 + 1) * (j1 - j0 + 1) > crowded:
+                self.always.append(item)
+                continue
+            for i in range(i0, i1 + 1):
+                for cell in range(i * (side + 1) + j0, i * (side + 1) + j1 + 1):
+                    if cells[cell] is None:
+                        cells[cell] = [item]
+                    else:
+                        cells[cell].append(item)
+
+    def candidates(self, x, y, z):
+        """Return two lists that together name the spheres that may block
+        the way from the point (x, y, z) to the light, or None when every
+        sphere may."""
+        if self.axis is None:
+            return (), self.always
+        lx, ly, lz = self.light
+        u, v, w = self.coordinates(x - lx, y - ly, z - lz)
+        if not w > 0.0:
+            return None
+        i = (u / w - self.origin[0]) / self.cell_size
+        j = (v / w - self.origin[1]) / self.cell_size
+        if 0.0 <= i < self.side and 0.0 <= j < self.side:
+            return self.cells[int(i) * self.side + int(j)] or (), self.always
+        if i == i and j == j:  # off the grid: in no sphere's box
+            return (), self.always
+        return None  # beyond what floats hold
+
+
+def _orthonormal_basis(x, y, z):
+    """Return unit vectors (e1, e2, a) at right angles, a along (x, y, z)
+    (or along z when that is zero or not finite)."""
+    largest = max(abs(x), abs(y), abs(z))
+    if not 0.0 < largest < math.inf:
+        x, y, z, largest = 0.0, 0.0, 1.0, 1.0
+    x, y, z = x / largest, y / largest, z / largest
+    length = math.sqrt(x * x + y * y + z * z)
+    a = (x / length, y / length, z / length)
+    helper = (1.0, 0.0, 0.0) if abs(a[0]) < 0.9 else (0.0, 1.0, 0.0)
+    e1 = _cross(a, helper)
+    n = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+    e1 = (e1[0] / n, e1[1] / n, e1[2] / n)
+    return e1, _cross(a, e1), a
+
+
+def _cross(p, q):
+    """Return the cross product of two 3-tuples."""
+    return (p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2],
+            p[0] * q[1] - p[1] * q[0])
