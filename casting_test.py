@@ -3,6 +3,8 @@
     python casting_test.py > image.ppm
 """
 
+import contextlib
+import errno
 import os
 import sys
 
@@ -25,10 +27,28 @@ def main():
                   light)
 
 
+def _stopped(code, message=None):
+    """Say message on standard error (if any, and if standard error is
+    there), send nothing more to standard output, not even at exit, and end
+    with code."""
+    if message is not None:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            print(message, file=sys.stderr, flush=True)
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    sys.exit(code)
+
+
 if __name__ == '__main__':
     try:
+        if sys.stdout is None:  # python casting_test.py >&-
+            raise OSError(errno.EBADF, os.strerror(errno.EBADF))
         main()
         sys.stdout.flush()
-    except BrokenPipeError:  # the reader stopped early (| head): no traceback
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        sys.exit(1)
+    except KeyboardInterrupt:
+        _stopped(130, 'interrupted')
+    except BrokenPipeError:  # the reader stopped early (| head): no message
+        _stopped(1)
+    except OSError as error:  # a full disk, a closed standard output
+        _stopped(1, 'casting_test: cannot write standard output: %s'
+                 % error.strerror)

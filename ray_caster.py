@@ -19,7 +19,9 @@ import contextlib
 import errno
 import math
 import os
+import re
 import signal
+import stat
 import sys
 import tempfile
 import time
@@ -37,24 +39,46 @@ SPHERE_FIELDS = 11
 MAX_LINE = 1 << 16
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
-EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+EXIT_HUNG_UP, EXIT_INTERRUPTED, EXIT_TERMINATED = 129, 130, 143
 
 
 class RayCasterError(Exception):
     """A problem that stops the program with a one-line message."""
 
 
-class Terminated(BaseException):
-    """SIGTERM arrived (a BaseException, like KeyboardInterrupt, so that
-    only the cleanup code sees it on its way out)."""
+class Stopped(BaseException):
+    """A signal that ends the run arrived (a BaseException, like
+    KeyboardInterrupt, so that only the cleanup code sees it on its way
+    out). message and code are what main says and returns for it."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.message, self.code = _STOPS.get(signum, ('terminated', EXIT_TERMINATED))
+
+
+# What each ending signal prints, and the exit code: 128 + its number.
+_STOPS = {signal.SIGINT: ('interrupted', EXIT_INTERRUPTED),
+          signal.SIGTERM: ('terminated', EXIT_TERMINATED)}
+if hasattr(signal, 'SIGHUP'):
+    _STOPS[signal.SIGHUP] = ('hung up', EXIT_HUNG_UP)
 
 
 def cannot(verb, name, error):
     """Return the message for a file that cannot be read or written:
     'cannot VERB NAME: reason', the reason from the OSError or ValueError."""
     reason = getattr(error, 'strerror', None) or error
-    shown = name if name.isprintable() else repr(name)
-    return 'cannot %s %s: %s' % (verb, shown, reason)
+    return 'cannot %s %s: %s' % (verb, shown(name), reason)
+
+
+def shown(name):
+    """Return a file name as a message shows it: as it is when it prints
+    as itself, else with escapes (bytes that are not UTF-8 as \\xff,
+    control characters as \\n or \\x1b), so that no name can garble a
+    terminal or fail to print."""
+    text = os.fsencode(name).decode('utf-8', 'backslashreplace')
+    if text == name and name.isprintable():
+        return name
+    return ''.join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
 
 
 # ---------------------------------------------------------------- the scene
@@ -123,34 +147,123 @@ def load_scene(filename, warn):
 def replacing(path):
     """Yield a binary stream whose bytes take the place of the file path
     only when the block ends without an exception; until then path stays as
-    it was and on failure the temporary file is removed.
+    it was, and on failure the temporary file is removed. Raise OSError when
+    the output cannot be written.
 
-    A symbolic link is followed to the file it names. A path that is not a
-    regular file (/dev/stdout, a pipe) has nothing to keep: it is written
-    directly. Raise OSError when the output cannot be written."""
+    - A regular file is written to a temporary file beside it, flushed to
+      disk and renamed over it. Symbolic links are followed to the file
+      they name.
+    - A file with other hard links, or in a directory this process may not
+      write (where the file itself is writable), is written to a complete
+      temporary file first and then copied into place, so that every name
+      sees the new image; signals wait during the copy.
+    - A file this process may not write is refused, as the shell refuses
+      "> file".
+    - A descriptor (/dev/stdout, /dev/fd/N) is written through, and
+      anything else that is not a regular file (a device, a pipe) is
+      written directly: there is nothing to keep."""
     if '\0' in path:
         raise OSError(errno.EINVAL, 'a file name cannot hold a NUL character')
-    target = os.path.realpath(path) if os.path.islink(path) else path
-    if os.path.isdir(target):
-        raise IsADirectoryError(21, 'Is a directory')
-    if os.path.exists(target) and not os.path.isfile(target):
+    descriptor = _descriptor_named(path)
+    if descriptor is not None:
+        with os.fdopen(os.dup(descriptor), 'wb') as stream:
+            yield stream
+        return
+    target = os.path.realpath(path)
+    try:
+        status = os.stat(target)
+    except FileNotFoundError:
+        status = None
+    if status is not None and stat.S_ISDIR(status.st_mode):
+        raise IsADirectoryError(errno.EISDIR, 'Is a directory')
+    if status is not None and not stat.S_ISREG(status.st_mode):
         with open(target, 'wb') as stream:
             yield stream
         return
-    directory, name = os.path.split(os.path.abspath(target))
-    descriptor, temporary = tempfile.mkstemp(prefix='.%s.' % name,
-                                             suffix='.tmp', dir=directory)
+    if status is not None and not os.access(target, os.W_OK):
+        raise PermissionError(errno.EACCES, 'Permission denied')
+    directory, name = os.path.split(target)
+    writable = os.access(directory, os.W_OK | os.X_OK)
+    in_place = status is not None and (status.st_nlink > 1 or not writable)
+    temporary = _temporary_file(name, directory if writable or not in_place
+                                else tempfile.gettempdir())
+    renamed = False
     try:
-        with os.fdopen(descriptor, 'wb') as stream:
+        with open(temporary, 'wb') as stream:
             yield stream
             stream.flush()
             os.fsync(stream.fileno())
-        os.chmod(temporary, _mode_for(target))
-        os.replace(temporary, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        raise
+        if in_place:
+            _copy_in_place(temporary, target)
+        else:
+            os.chmod(temporary, _mode_for(target))
+            os.replace(temporary, target)
+            renamed = True
+    finally:
+        if not renamed:  # a second signal must not leave it behind
+            with render.signals_held(), contextlib.suppress(OSError):
+                os.unlink(temporary)
+
+
+def _descriptor_named(path):
+    """Return the file descriptor that path names (/dev/stdout, /dev/fd/1,
+    /proc/self/fd/1 and links to them), or None for any other path."""
+    own = r'/dev/fd/(\d+)|/proc/(?:self|%d)/fd/(\d+)' % os.getpid()
+    for _ in range(8):  # links to links, up to a point
+        named = re.fullmatch(own, path)
+        if named:
+            return int(named.group(1) or named.group(2))
+        if not os.path.islink(path):
+            return None
+        path = os.path.join(os.path.dirname(path), os.readlink(path))
+    return None
+
+
+def _temporary_file(name, directory):
+    """Create an empty temporary file for the output name in directory and
+    return its path: '.NAME.XXXXXXXX.tmp', NAME shortened where the whole
+    would be longer than a file name may be there. Signals wait while it
+    is made, so that the caller learns of every file it leaves."""
+    encoded = os.fsencode(name)
+    try:
+        longest = os.pathconf(directory, 'PC_NAME_MAX')
+    except (OSError, ValueError):
+        longest = 255
+    room = longest - len(b'..') - len(b'.tmp') - 8  # mkstemp adds 8 letters
+    prefix = '.%s.' % os.fsdecode(encoded[:max(0, room)])
+    try:
+        with render.signals_held():
+            descriptor, temporary = tempfile.mkstemp(prefix=prefix, suffix='.tmp',
+                                                     dir=directory)
+            os.close(descriptor)
+    except OSError as error:
+        raise OSError(error.errno, 'cannot create a file in %s: %s'
+                      % (shown(directory), error.strerror)) from None
+    return temporary
+
+
+def _copy_in_place(temporary, target):
+    """Copy the complete file temporary over the contents of target, which
+    keeps its links, owner and permissions; raise OSError, before changing
+    target, when its file system has no room for the new contents."""
+    size = os.path.getsize(temporary)
+    room = os.statvfs(os.path.dirname(target))
+    if size > room.f_bavail * room.f_frsize + os.path.getsize(target):
+        raise OSError(errno.ENOSPC, 'No space left on device')
+    with render.signals_held(), open(temporary, 'rb') as source:
+        descriptor = os.open(target, os.O_WRONLY)
+        try:
+            while True:
+                block = source.read(1 << 20)
+                if not block:
+                    break
+                view = memoryview(block)
+                while view:
+                    view = view[os.write(descriptor, view):]
+            os.ftruncate(descriptor, size)
+            os.fsync(descriptor)
+        finally:
+            os.close(descriptor)
 
 
 def _mode_for(target):
@@ -305,15 +418,17 @@ def compare_images(settings, say, warn):
         warn('ray_caster: %s' % error)
         return EXIT_USAGE
     if (w1, h1) != (w2, h2):
-        say('the sizes differ: %s is %d x %d, %s is %d x %d'
-            % (first, w1, h1, second, w2, h2))
-        return EXIT_ERROR
+        reported = say('the sizes differ: %s is %d x %d, %s is %d x %d'
+                       % (shown(first), w1, h1, shown(second), w2, h2))
+        return EXIT_ERROR if reported else EXIT_USAGE
     pixels, largest = image.compare(a, b)
     if pixels == 0:
-        say('identical: %d x %d' % (w1, h1))
+        reported = say('identical: %d x %d' % (w1, h1))
     else:
-        say('%d x %d: %d pixel%s differ, largest channel difference %d'
-            % (w1, h1, pixels, '' if pixels == 1 else 's', largest))
+        reported = say('%d x %d: %d pixel%s differ, largest channel difference %d'
+                       % (w1, h1, pixels, '' if pixels == 1 else 's', largest))
+    if not reported:
+        return EXIT_USAGE
     if settings.output is not None:
         picture = image.difference_pixels(a, b)
         try:
@@ -350,12 +465,11 @@ def run(argv, warn):
              'ray_caster: %s' % error)
         return EXIT_USAGE
     if settings.mode == 'help':
-        print(commandline.HELP)
-        return EXIT_OK
+        return EXIT_OK if say(commandline.HELP) else EXIT_ERROR
     for warning in settings.warnings:
         warn('ray_caster: ' + warning)
     if settings.mode == 'compare':
-        return compare_images(settings, print, warn)
+        return compare_images(settings, say, warn)
     try:
         _refuse_overwriting(settings.output, [settings.filename])
         spheres = load_scene(settings.filename, warn)
@@ -374,34 +488,60 @@ def run(argv, warn):
 
 def main(argv=None):
     """Run the ray caster on argv (the arguments after the program name,
-    sys.argv[1:] by default) and return the exit code. Ctrl-C and SIGTERM
-    end it with one line and 130 or 143, after the cleanup."""
+    sys.argv[1:] by default) and return the exit code. Ctrl-C, SIGTERM and
+    a closed terminal (SIGHUP) end it after the cleanup with one line and
+    130, 143 or 129; a signal the caller ignores (nohup) stays ignored."""
     argv = sys.argv[1:] if argv is None else argv
 
-    def warn(message):
-        print(message, file=sys.stderr)
+    def stop(signum, frame):
+        raise Stopped(signum)
 
-    def terminate(signum, frame):
-        raise Terminated()
-
-    saved = render.set_signal_handlers({
-        signal.SIGINT: signal.getsignal(signal.SIGINT),
-        signal.SIGTERM: terminate})
+    handlers = {signum: stop for signum in render.ENDING_SIGNALS
+                if signal.getsignal(signum) != signal.SIG_IGN}
+    saved = render.set_signal_handlers(handlers)
     try:
         try:
             return run(argv, warn)
         finally:
             # From here on a further signal could only cut the exit short.
-            render.set_signal_handlers({signal.SIGINT: signal.SIG_IGN,
-                                        signal.SIGTERM: signal.SIG_IGN})
-    except KeyboardInterrupt:
-        warn('interrupted')
+            render.set_signal_handlers({signum: signal.SIG_IGN
+                                        for signum in handlers})
+    except Stopped as stopped:
+        warn(stopped.message)
+        return stopped.code
+    except KeyboardInterrupt:  # SIGINT where no handler could be set
+        warn(Stopped(signal.SIGINT).message)
         return EXIT_INTERRUPTED
-    except Terminated:
-        warn('terminated')
-        return EXIT_TERMINATED
     finally:
         render.set_signal_handlers(saved)
+
+
+def warn(message):
+    """Write message and a newline to standard error; when that is closed
+    or gone, say nothing and go on (the image matters more)."""
+    if sys.stderr is None:
+        return
+    with contextlib.suppress(OSError, ValueError):
+        print(message, file=sys.stderr, flush=True)
+
+
+def say(text):
+    """Write text and a newline to standard output; return False when it
+    cannot be written (a closed pipe, a full disk), after saying why on
+    standard error unless the reader just stopped reading (| head)."""
+    try:
+        if sys.stdout is None:
+            raise OSError(errno.EBADF, 'standard output is closed')
+        print(text, flush=True)
+        return True
+    except BrokenPipeError:
+        pass
+    except (OSError, ValueError) as error:
+        warn('ray_caster: ' + cannot('write', 'standard output', error))
+    # Nothing more goes there, not even the flush at exit.
+    with contextlib.suppress(OSError, AttributeError, ValueError):
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return False
 
 
 if __name__ == '__main__':

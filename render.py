@@ -406,24 +406,35 @@ def cast_chunks(plan, encoding, jobs=None):
 
     Block n is rendered by process n % jobs: this one renders its share
     while forked workers render theirs and send them back through pipes.
-    A worker that dies leaves its blocks to this process."""
+    A worker that dies, or cannot be started, leaves its blocks to this
+    process, which renders them itself: the bytes are the same."""
     rows_per_chunk = max(1, _CHUNK_PIXELS // max(1, plan.width))
     chunks = [(start, min(start + rows_per_chunk, plan.height))
               for start in range(0, plan.height, rows_per_chunk)]
     jobs = min(available_cores() if jobs is None else jobs, len(chunks))
     if not hasattr(os, 'fork'):
         jobs = 1
-    workers = _fork_workers(plan, chunks, jobs, encoding) if jobs > 1 else []
+    workers = []
     try:
+        for first in range(1, jobs):
+            # Signals wait until the worker is in the list, so that the
+            # cleanup below finds every process that was started.
+            with signals_held():
+                worker = _Worker.start(plan, chunks, first, jobs, encoding,
+                                       workers)
+                if worker is None:  # no more processes: render here
+                    break
+                workers.append(worker)
         for number, (start, stop) in enumerate(chunks):
-            worker = workers[number % jobs - 1] if number % jobs else None
+            turn = number % jobs  # 0: this process; n: workers[n - 1]
+            worker = workers[turn - 1] if 0 < turn <= len(workers) else None
             data = worker.receive() if worker else None
             if data is None:
                 data = fast_rows(plan, start, stop, encoding)
             yield stop, data
     finally:
-        # A second Ctrl-C or SIGTERM must not cut the cleanup short and
-        # leave workers running: they wait until every worker is reaped.
+        # A second signal must not cut the cleanup short and leave workers
+        # running: they are held until every worker is reaped.
         with signals_held():
             for worker in workers:
                 worker.stop()
@@ -441,41 +452,59 @@ class _Worker:
     first and writes each, encoded, to a pipe: a kind byte (b's' for text,
     b'b' for bytes), eight bytes of length, the data."""
 
-    def __init__(self, plan, chunks, first, jobs, encoding):
-        read_end, write_end = os.pipe()
-        # The worker ignores Ctrl-C (its parent handles it) and dies quietly
-        # on SIGTERM; it has these from the fork on.
-        previous = set_signal_handlers({signal.SIGINT: signal.SIG_IGN,
-                                        signal.SIGTERM: signal.SIG_DFL})
-        self.pid = None
+    def __init__(self, pid, pipe):
+        self.pid, self.pipe = pid, pipe
+
+    @classmethod
+    def start(cls, plan, chunks, first, jobs, encoding, others):
+        """Fork a worker for blocks first, first + jobs, ... and return it,
+        or None when the system has no process or pipe to spare. The caller
+        holds the signals (see signals_held) until it has recorded it;
+        others are the workers already running."""
         try:
-            self.pid = os.fork()
-        finally:
-            if self.pid != 0:
-                set_signal_handlers(previous)
-        if self.pid == 0:
+            read_end, write_end = os.pipe()
+        except OSError:
+            return None
+        try:
+            pid = os.fork()
+        except OSError:
             os.close(read_end)
-            status = 1
-            try:
-                with os.fdopen(write_end, 'wb') as pipe:
-                    for start, stop in chunks[first::jobs]:
-                        data = fast_rows(plan, start, stop, encoding)
-                        kind = b's' if isinstance(data, str) else b'b'
-                        if kind == b's':
-                            data = data.encode('ascii')
-                        pipe.write(kind + len(data).to_bytes(8, 'big') + data)
-                status = 0
-            except BaseException:  # a closed pipe or a signal: just stop
-                pass
-            finally:
-                os._exit(status)
+            os.close(write_end)
+            return None
+        if pid == 0:  # the worker; it never returns from here
+            set_signal_handlers(WORKER_SIGNALS)
+            # Only this worker's pipe stays open in it, so that a write
+            # fails (and the worker ends) once the parent is gone.
+            for other in others:
+                os.close(other.pipe.fileno())
+            os.close(read_end)
+            cls._work(plan, chunks[first::jobs], encoding, write_end)
         os.close(write_end)
-        self.pipe = os.fdopen(read_end, 'rb')
-        self.alive = True
+        return cls(pid, os.fdopen(read_end, 'rb'))
+
+    @staticmethod
+    def _work(plan, chunks, encoding, write_end):
+        """Render chunks into the pipe write_end, then end the process: 0
+        when all were sent, 1 when the pipe closed or anything failed."""
+        status = 1
+        try:
+            with signals_released(), os.fdopen(write_end, 'wb') as pipe:
+                for start, stop in chunks:
+                    data = fast_rows(plan, start, stop, encoding)
+                    kind = b's' if isinstance(data, str) else b'b'
+                    if kind == b's':
+                        data = data.encode('ascii')
+                    pipe.write(kind + len(data).to_bytes(8, 'big') + data)
+            status = 0
+        except BaseException:  # the parent is gone, or stopped this worker
+            pass
+        finally:
+            os._exit(status)
 
     def receive(self):
-        """Return the next block, or None when the worker is gone."""
-        if not self.alive:
+        """Return the next block, or None when the worker is gone (it is
+        then stopped and its blocks are the caller's)."""
+        if self.pipe is None:
             return None
         head = self.pipe.read(9)
         size = int.from_bytes(head[1:], 'big') if len(head) == 9 else -1
@@ -486,28 +515,19 @@ class _Worker:
         return data.decode('ascii') if head[:1] == b's' else data
 
     def stop(self):
-        """End the worker, if it runs, and reap it."""
-        if self.alive:
-            self.alive = False
+        """End the worker, if it still runs, and reap it; again, nothing."""
+        if self.pipe is not None:
             self.pipe.close()
+            self.pipe = None
+        if self.pid is not None:
+            # SIGKILL: the worker holds nothing to clean up, and it ends
+            # even if stopped. The process stays a zombie until reaped, so
+            # its pid cannot meanwhile name another process.
             with contextlib.suppress(OSError):
-                os.kill(self.pid, signal.SIGTERM)
-        with contextlib.suppress(OSError):
-            os.waitpid(self.pid, 0)
+                os.kill(self.pid, signal.SIGKILL)
+            with contextlib.suppress(ChildProcessError):
+                os.waitpid(self.pid, 0)
             self.pid = None
-
-
-def _fork_workers(plan, chunks, jobs, encoding):
-    """Return jobs - 1 workers for blocks 1.. of every jobs."""
-    workers = []
-    try:
-        for first in range(1, jobs):
-            workers.append(_Worker(plan, chunks, first, jobs, encoding))
-    except BaseException:
-        for worker in workers:
-            worker.stop()
-        raise
-    return workers
 
 
 def available_cores():
@@ -518,6 +538,16 @@ def available_cores():
 
 
 # ---------------------------------------------------------------- signals
+
+# The signals that end a run: Ctrl-C, kill's default, the terminal closing.
+ENDING_SIGNALS = tuple(getattr(signal, name) for name in
+                       ('SIGINT', 'SIGTERM', 'SIGHUP') if hasattr(signal, name))
+
+# A worker leaves Ctrl-C and a closed terminal to its parent, which stops
+# it, and ends at once on SIGTERM.
+WORKER_SIGNALS = {signum: (signal.SIG_DFL if signum == signal.SIGTERM
+                           else signal.SIG_IGN) for signum in ENDING_SIGNALS}
+
 
 def set_signal_handlers(handlers):
     """Set the handler of each signal in handlers, a dict {signal number:
@@ -535,12 +565,26 @@ def set_signal_handlers(handlers):
 
 @contextlib.contextmanager
 def signals_held():
-    """Hold back SIGINT and SIGTERM for the block (where the system can)."""
-    held = {signal.SIGINT, signal.SIGTERM}
+    """Hold back the ENDING_SIGNALS for the block, where the system can:
+    one that arrives meanwhile is delivered when the block ends."""
     if not hasattr(signal, 'pthread_sigmask'):
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, ENDING_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextlib.contextmanager
+def signals_released():
+    """Let the ENDING_SIGNALS through for the block (in a worker forked
+    while its parent held them)."""
+    if not hasattr(signal, 'pthread_sigmask'):
+        yield
+        return
+    previous = signal.pthread_sigmask(signal.SIG_UNBLOCK, ENDING_SIGNALS)
     try:
         yield
     finally:

@@ -20,6 +20,7 @@ import io
 import math
 import os
 import random
+import shutil
 import signal
 import subprocess
 import sys
@@ -925,48 +926,16 @@ class TestRobustness(unittest.TestCase):
                                  'is over the limit of 100,000,000 pixels\n')
         self.assertEqual(files, {'image.ppm': self.PREVIOUS})
 
-    def start(self, directory, *argv):
-        """Start ray_caster.py in directory as a session of its own."""
-        return subprocess.Popen([sys.executable, os.path.join(HERE, 'ray_caster.py')]
-                                + list(argv), cwd=directory, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE, start_new_session=True)
-
-    def interrupt(self, signum, group, then=None):
-        """Start a long render with a worker process, signal it once the
-        worker runs (and then again with then, at once), and return the
-        exit code, standard error, the directory's files, image.ppm and the
-        processes left."""
-        with tempfile.TemporaryDirectory() as directory:
-            with open(os.path.join(directory, 'image.ppm'), 'wb') as previous:
-                previous.write(self.PREVIOUS)
-            scene = os.path.join(directory, 'bunny.in')
-            with open(scene, 'wb') as copy:
-                copy.write(read_bytes(sample('bunny_large.in')))
-            # 4096 x 3072 pixels of the bunny: many seconds of work, of
-            # which only the start is done before the signal.
-            process = self.start(directory, scene, '-view', '-10', '10', '-7.5',
-                                 '7.5', '4096', '3072', '-j', '2')
-            self.assertTrue(wait_for_child(process), 'no worker started')
-            (os.killpg if group else os.kill)(process.pid, signum)
-            if then is not None:
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(process.pid, then)
-            output, errors = process.communicate(timeout=60)
-            left = [pid for pid in os.listdir('/proc') if pid.isdigit()
-                    and scene.encode() in _command_line(pid)]
-            return (process.returncode, errors, os.listdir(directory),
-                    read_bytes(os.path.join(directory, 'image.ppm')), left)
-
     def test_ctrl_c_while_workers_run(self):
         # A terminal sends SIGINT to the whole process group.
-        code, errors, names, kept, left = self.interrupt(signal.SIGINT, group=True)
+        code, errors, names, kept, left = interrupted_render(signal.SIGINT, group=True)
         self.assertEqual((code, errors), (130, b'interrupted\n'))
         self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
         self.assertEqual(kept, self.PREVIOUS)
         self.assertEqual(left, [])
 
     def test_sigterm_while_workers_run(self):
-        code, errors, names, kept, left = self.interrupt(signal.SIGTERM, group=False)
+        code, errors, names, kept, left = interrupted_render(signal.SIGTERM, group=False)
         self.assertEqual((code, errors), (143, b'terminated\n'))
         self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
         self.assertEqual(kept, self.PREVIOUS)
@@ -976,7 +945,7 @@ class TestRobustness(unittest.TestCase):
         # A second signal in the middle of the cleanup: still one line, no
         # traceback, the old image and no process left. (The exit code is
         # 130, or the SIGTERM's own if it lands after main has returned.)
-        code, errors, names, kept, left = self.interrupt(signal.SIGINT, group=True,
+        code, errors, names, kept, left = interrupted_render(signal.SIGINT, group=True,
                                                          then=signal.SIGTERM)
         self.assertIn(code, (130, 143, -signal.SIGTERM))
         self.assertIn(errors, (b'interrupted\n', b'terminated\n'))
@@ -1068,6 +1037,35 @@ class TestRobustness(unittest.TestCase):
                 self.assertEqual(sorted(os.listdir('.')), ['image.ppm', 'scene.in'])
 
 
+def interrupted_render(signum, group, then=None):
+    """Start a long render with a worker process, signal it once the worker
+    runs (and then again with then, at once), and return the exit code,
+    standard error, the directory's files, image.ppm and the processes left
+    (the render is many seconds of work, of which only the start is done)."""
+    with tempfile.TemporaryDirectory() as directory:
+        with open(os.path.join(directory, 'image.ppm'), 'wb') as previous:
+            previous.write(TestRobustness.PREVIOUS)
+        scene = os.path.join(directory, 'bunny.in')
+        with open(scene, 'wb') as copy:
+            copy.write(read_bytes(sample('bunny_large.in')))
+        process = subprocess.Popen(
+            [sys.executable, os.path.join(HERE, 'ray_caster.py'), scene, '-view',
+             '-10', '10', '-7.5', '7.5', '4096', '3072', '-j', '2'], cwd=directory,
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+        if not wait_for_child(process):
+            process.kill()
+            process.communicate()
+            raise AssertionError('no worker started')
+        (os.killpg if group else os.kill)(process.pid, signum)
+        if then is not None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(process.pid, then)
+        _, errors = process.communicate(timeout=60)
+        return (process.returncode, errors, os.listdir(directory),
+                read_bytes(os.path.join(directory, 'image.ppm')),
+                processes_naming(scene))
+
+
 def children(pid):
     """Return the process ids whose parent is pid (from /proc)."""
     found = []
@@ -1101,6 +1099,369 @@ def _command_line(pid):
             return stream.read()
     except OSError:
         return b''
+
+
+# ---------------------------------------------------------------- faults
+
+def without_privileges(function, *args):
+    """Return function(*args) as a process without root's powers would
+    compute it: in a forked child that has become the user nobody when this
+    process is root (the child can use only the modules already imported),
+    in this process otherwise. The result must be a str, int, list or
+    tuple of those."""
+    if os.geteuid() != 0:
+        return function(*args)
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(read_end)
+        status = 1
+        try:
+            os.setgroups([])
+            os.setgid(NOBODY)
+            os.setuid(NOBODY)
+            result = repr(function(*args)).encode()
+            with os.fdopen(write_end, 'wb') as pipe:
+                pipe.write(result)
+            status = 0
+        finally:
+            os._exit(status)
+    os.close(write_end)
+    with os.fdopen(read_end, 'rb') as pipe:
+        result = pipe.read()
+    _, status = os.waitpid(pid, 0)
+    if status != 0:
+        raise AssertionError('the unprivileged child failed (status %d)' % status)
+    return ast.literal_eval(result.decode())
+
+
+NOBODY = 65534
+
+
+def main_in(directory, argv):
+    """Return (exit code, standard error) of ray_caster.main(argv) run in
+    directory."""
+    previous = os.getcwd()
+    os.chdir(directory)
+    try:
+        return run_main(argv)
+    finally:
+        os.chdir(previous)
+
+
+def temporaries(directory):
+    """Return the temporary files ray_caster leaves in directory, if any."""
+    return [name for name in os.listdir(directory) if name.endswith('.tmp')]
+
+
+def processes_naming(text):
+    """Return the ids of the processes whose command line holds text."""
+    return [pid for pid in os.listdir('/proc') if pid.isdigit()
+            and text.encode() in _command_line(pid)]
+
+
+class TestFaults(unittest.TestCase):
+    """Every promise README makes, kept under faults: workers that die,
+    signals at any moment, standard streams that close or fill, output
+    files of every kind, scene files from other editors, and the messages
+    for odd command lines."""
+
+    PREVIOUS = b'P3\n1 1\n255\n1\n2\n3\n'
+
+    def program(self, directory, *argv, script='ray_caster.py', **options):
+        """Start a program of this package in directory (a session of its
+        own, standard output and error piped unless options say else)."""
+        options.setdefault('stdout', subprocess.PIPE)
+        options.setdefault('stderr', subprocess.PIPE)
+        return subprocess.Popen([sys.executable, os.path.join(HERE, script)]
+                                + list(argv), cwd=directory,
+                                start_new_session=True, **options)
+
+    def scene_directory(self, scene='sphere.in'):
+        """Return a new directory (removed after the test) holding scene
+        (as scene.in) and the previous image.ppm."""
+        directory = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, directory, True)
+        with open(os.path.join(directory, 'scene.in'), 'wb') as copy:
+            copy.write(read_bytes(sample(scene)))
+        with open(os.path.join(directory, 'image.ppm'), 'wb') as previous:
+            previous.write(self.PREVIOUS)
+        return directory
+
+    def assertKeptOrComplete(self, directory, expected):
+        """image.ppm holds the previous bytes or all of expected, and no
+        temporary file is left."""
+        written = read_bytes(os.path.join(directory, 'image.ppm'))
+        self.assertIn(written, (self.PREVIOUS, expected))
+        self.assertEqual(temporaries(directory), [])
+
+    # Workers that die.
+
+    def test_a_worker_that_dies_leaves_its_blocks_to_the_parent(self):
+        # 15 blocks of 32 rows over 3 processes; one worker or both killed
+        # by SIGKILL or SIGTERM, before the first block reaches the parent
+        # or after 7: the image is the one-process image, and every worker
+        # is reaped.
+        rng = random.Random(5)
+        spheres = TestRender.random_scene(None, rng, 30)
+        plan = render.ScenePlan(-10.0, 10.0, -7.5, 7.5, 128, 480, Point(0.0, 0.0, -14.0),
+                                spheres, Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+        expected = render.image_text(plan, 1)
+        for signum in (signal.SIGKILL, signal.SIGTERM):
+            for which in ('one', 'all'):
+                for after in (0, 7):
+                    with self.subTest(signum=signum, which=which, after=after):
+                        texts = []
+                        for number, (_, text) in enumerate(
+                                render.cast_chunks(plan, image.P3_TEXT, 3)):
+                            texts.append(text)
+                            if number == after:
+                                workers = children(os.getpid())
+                                self.assertEqual(len(workers), 2)
+                                for pid in workers[:1] if which == 'one' else workers:
+                                    os.kill(pid, signum)
+                        self.assertEqual(image.p3_header(128, 480) + ''.join(texts),
+                                         expected)
+                        self.assertEqual(children(os.getpid()), [])
+
+    def test_a_worker_killed_from_outside_costs_only_time(self):
+        # As from htop, where workers carry the parent's command line: the
+        # render ends with the whole image and says nothing.
+        expected = fast_image(-10.0, 10.0, -7.5, 7.5, 640, 480, Point(0.0, 0.0, -14.0),
+                              ray_caster.load_scene(sample('bunny_small.in'), self.fail),
+                              Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT, jobs=1)
+        for signum in (signal.SIGKILL, signal.SIGTERM):
+            with self.subTest(signum=signum):
+                directory = self.scene_directory('bunny_small.in')
+                process = self.program(directory, 'scene.in', '-view', '-10', '10',
+                                       '-7.5', '7.5', '640', '480', '-j', '3')
+                self.assertTrue(wait_for_child(process), 'no worker started')
+                os.kill(children(process.pid)[0], signum)
+                _, errors = process.communicate(timeout=120)
+                self.assertEqual((process.returncode, errors), (0, b''))
+                self.assertEqual(read_bytes(os.path.join(directory, 'image.ppm')),
+                                 expected.encode())
+
+    # Signals at any moment.
+
+    def signal_while_forking(self, signum, group):
+        """Start a render of 200 blocks with -j 200 and send signum as soon
+        as the first worker exists, while the rest are being forked; return
+        the exit code, standard error and the directory."""
+        directory = self.scene_directory()
+        process = self.program(directory, 'scene.in', '-view', '-10', '10', '-7.5',
+                               '7.5', '64', '12800', '-j', '200')
+        self.assertTrue(wait_for_child(process), 'no worker started')
+        (os.killpg if group else os.kill)(process.pid, signum)
+        _, errors = process.communicate(timeout=120)
+        self.assertEqual(processes_naming(directory), [])
+        return process.returncode, errors, directory
+
+    def test_signals_while_the_workers_start(self):
+        # Each row: the signal, whether to the whole group (as a terminal
+        # sends it), and the exit code and line it ends with. The render
+        # takes many seconds, so it cannot have finished.
+        rows = [(signal.SIGTERM, False, 143, b'terminated\n'),
+                (signal.SIGINT, True, 130, b'interrupted\n'),
+                (signal.SIGHUP, True, 129, b'hung up\n')]
+        for signum, group, code, line in rows:
+            with self.subTest(signum=signum):
+                returned, errors, directory = self.signal_while_forking(signum, group)
+                self.assertEqual((returned, errors), (code, line))
+                self.assertEqual(read_bytes(os.path.join(directory, 'image.ppm')),
+                                 self.PREVIOUS)
+                self.assertEqual(temporaries(directory), [])
+
+    def test_sighup_while_rendering_is_handled_as_ctrl_c(self):
+        code, errors, names, kept, left = interrupted_render(signal.SIGHUP, group=True)
+        self.assertEqual((code, errors), (129, b'hung up\n'))
+        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
+        self.assertEqual(kept, self.PREVIOUS)
+        self.assertEqual(left, [])
+
+    def test_an_ignored_signal_stays_ignored(self):
+        # Under nohup (SIGHUP ignored) a hang-up changes nothing.
+        directory = self.scene_directory()
+        process = self.program(directory, 'scene.in', '-view', '-10', '10', '-7.5',
+                               '7.5', '256', '1536', '-j', '2',
+                               preexec_fn=lambda: signal.signal(signal.SIGHUP,
+                                                                signal.SIG_IGN))
+        self.assertTrue(wait_for_child(process), 'no worker started')
+        os.killpg(process.pid, signal.SIGHUP)
+        _, errors = process.communicate(timeout=120)
+        self.assertEqual((process.returncode, errors), (0, b''))
+        self.assertTrue(read_bytes(os.path.join(directory, 'image.ppm'))
+                        .startswith(b'P3\n256 1536\n255\n'))
+
+    # Standard streams that close or fill.
+
+    def closed_reader(self):
+        """Return the write end of a pipe whose reader has gone."""
+        read_end, write_end = os.pipe()
+        os.close(read_end)
+        self.addCleanup(os.close, write_end)
+        return write_end
+
+    def test_standard_output_that_closes_or_fills(self):
+        # Each row: arguments, where standard output goes, and the exit
+        # code. A reader that stops early (| true) gets no message; a full
+        # disk gets one line. With --compare a failure to report is 2, not
+        # the 1 of "the images differ".
+        course = sample('casting_test', 'part5_small.ppm')
+        other = sample('casting_test', 'part4_small.ppm')
+        full = open('/dev/full', 'wb')
+        self.addCleanup(full.close)
+        rows = [(['--help'], 'closed pipe', 1, b''),
+                (['--help'], 'full', 1,
+                 b'ray_caster: cannot write standard output: No space left on device\n'),
+                (['--compare', course, other], 'closed pipe', 2, b''),
+                (['--compare', course, course], 'full', 2,
+                 b'ray_caster: cannot write standard output: No space left on device\n')]
+        for argv, where, code, expected in rows:
+            with self.subTest(argv=argv, where=where):
+                out = self.closed_reader() if where == 'closed pipe' else full
+                process = self.program(HERE, *argv, stdout=out)
+                _, errors = process.communicate(timeout=60)
+                self.assertEqual((process.returncode, errors), (code, expected))
+
+    def test_casting_test_on_closed_full_and_interrupted_output(self):
+        full = open('/dev/full', 'wb')
+        self.addCleanup(full.close)
+        rows = [('closed', {'preexec_fn': lambda: os.close(1), 'stdout': None}, 1,
+                 b'casting_test: cannot write standard output: Bad file descriptor\n'),
+                ('full', {'stdout': full}, 1,
+                 b'casting_test: cannot write standard output: No space left on device\n'),
+                ('closed pipe', {'stdout': self.closed_reader()}, 1, b'')]
+        for name, options, code, expected in rows:
+            with self.subTest(output=name):
+                process = self.program(HERE, script='casting_test.py', **options)
+                _, errors = process.communicate(timeout=60)
+                self.assertEqual((process.returncode, errors), (code, expected))
+        # Ctrl-C once the image has begun to arrive.
+        process = self.program(HERE, script='casting_test.py')
+        self.assertEqual(process.stdout.read(3), b'P3\n')
+        os.killpg(process.pid, signal.SIGINT)
+        _, errors = process.communicate(timeout=60)
+        self.assertEqual((process.returncode, errors), (130, b'interrupted\n'))
+
+    def test_standard_error_that_closes_early_costs_no_image(self):
+        # 2>&1 | head -1: the first warning is read, then the reader goes;
+        # the later warnings cannot be written, and the image still is.
+        directory = self.scene_directory()
+        with open(os.path.join(directory, 'scene.in'), 'ab') as scene:
+            scene.write(b'junk\n' * 2000)
+        read_end, write_end = os.pipe()
+        process = self.program(directory, 'scene.in', '-view', '-10', '10', '-7.5',
+                               '7.5', '64', '48', stdout=write_end, stderr=write_end)
+        os.close(write_end)
+        with os.fdopen(read_end, 'rb') as reader:
+            self.assertEqual(reader.readline(), b'malformed sphere on line 3 ... skipping\n')
+        self.assertEqual(process.wait(timeout=60), 0)
+        self.assertTrue(read_bytes(os.path.join(directory, 'image.ppm'))
+                        .startswith(b'P3\n64 48\n255\n'))
+
+    def test_output_to_standard_output(self):
+        # -o /dev/stdout into a pipe, and into a file (> file) written
+        # through the descriptor, not swapped for a new file.
+        expected = read_bytes(sample('casting_test', 'part5_small.ppm'))
+        argv = [sample('casting_test', 'part5.in'), '-o', '/dev/stdout'] + SMALL_VIEW
+        process = self.program(HERE, *argv)
+        output, errors = process.communicate(timeout=60)
+        self.assertEqual((process.returncode, output, errors), (0, expected, b''))
+        directory = self.scene_directory()
+        path = os.path.join(directory, 'out.ppm')
+        with open(path, 'wb') as out:
+            inode = os.fstat(out.fileno()).st_ino
+            process = self.program(directory, *argv, stdout=out)
+            self.assertEqual(process.wait(timeout=60), 0)
+        self.assertEqual((os.stat(path).st_ino, read_bytes(path)), (inode, expected))
+
+    # Output files of every kind.
+
+    def test_a_write_protected_output_is_refused(self):
+        # As the shell refuses "> image.ppm": the file stays as it was.
+        # (Root may write any file, and so may this program as root.)
+        directory = self.scene_directory()
+        os.chmod(directory, 0o777)
+        path = os.path.join(directory, 'image.ppm')
+        os.chmod(path, 0o444)
+        if os.geteuid() == 0:
+            os.chown(path, NOBODY, NOBODY)
+        code, errors = without_privileges(main_in, directory, ['scene.in'] + SMALL_VIEW)
+        self.assertEqual((code, errors),
+                         (1, 'ray_caster: cannot write image.ppm: Permission denied\n'))
+        self.assertEqual(read_bytes(path), self.PREVIOUS)
+        self.assertEqual(temporaries(directory), [])
+
+    def test_a_read_only_directory(self):
+        # A writable image.ppm there is written in place; a new file cannot
+        # be, and the message names the directory, not the file.
+        directory = self.scene_directory()
+        path = os.path.join(directory, 'image.ppm')
+        if os.geteuid() == 0:
+            os.chown(path, NOBODY, NOBODY)
+        os.chmod(path, 0o666)
+        os.chmod(directory, 0o555)
+        self.addCleanup(os.chmod, directory, 0o755)
+        argv = [sample('casting_test', 'part5.in')] + SMALL_VIEW
+        code, errors = without_privileges(main_in, directory, argv)
+        self.assertEqual((code, errors), (0, ''))
+        self.assertEqual(read_bytes(path),
+                         read_bytes(sample('casting_test', 'part5_small.ppm')))
+        code, errors = without_privileges(main_in, directory, argv + ['-o', 'new.ppm'])
+        self.assertEqual(code, 1)
+        self.assertEqual(errors, 'ray_caster: cannot write new.ppm: cannot create a file '
+                                 'in %s: Permission denied\n' % os.path.realpath(directory))
+        self.assertEqual(sorted(os.listdir(directory)), ['image.ppm', 'scene.in'])
+
+    def test_hard_links_all_see_the_new_image(self):
+        directory = self.scene_directory()
+        path = os.path.join(directory, 'image.ppm')
+        os.link(path, os.path.join(directory, 'kept.ppm'))
+        inode = os.stat(path).st_ino
+        code, errors = main_in(directory, [sample('casting_test', 'part5.in')] + SMALL_VIEW)
+        self.assertEqual((code, errors), (0, ''))
+        expected = read_bytes(sample('casting_test', 'part5_small.ppm'))
+        self.assertEqual(read_bytes(path), expected)
+        self.assertEqual(read_bytes(os.path.join(directory, 'kept.ppm')), expected)
+        self.assertEqual(os.stat(path).st_ino, inode)
+        self.assertEqual(temporaries(directory), [])
+
+    def test_the_longest_file_name(self):
+        # 255 bytes, the most a name may have here: the temporary file's
+        # name is shortened to fit, the output keeps its own.
+        directory = self.scene_directory()
+        name = 'i' * 251 + '.ppm'
+        code, errors = main_in(directory, ['scene.in', '-o', name] + SMALL_VIEW)
+        self.assertEqual((code, errors), (0, ''))
+        self.assertTrue(read_bytes(os.path.join(directory, name)).startswith(b'P3\n20 20\n'))
+        self.assertEqual(temporaries(directory), [])
+
+    def test_file_names_that_are_not_utf8(self):
+        # Bytes such as \xff in a name: the messages show them escaped, to
+        # standard error and standard output alike, and the files work.
+        directory = os.fsencode(self.scene_directory())
+        for argv, code, expected in (
+                ([b'\xff.in'], 1, b"ray_caster: cannot read \\xff.in: No such file or directory\n"),
+                ([b'scene.in', b'-o', b'\xfe\x1b.ppm', b'-view', b'-1', b'1', b'-1', b'1',
+                  b'4', b'3'], 0, b'')):
+            with self.subTest(argv=argv):
+                process = subprocess.Popen([os.fsencode(sys.executable),
+                                            os.fsencode(os.path.join(HERE, 'ray_caster.py'))]
+                                           + argv, cwd=directory, stdout=subprocess.PIPE,
+                                           stderr=subprocess.PIPE)
+                _, errors = process.communicate(timeout=60)
+                self.assertEqual((process.returncode, errors), (code, expected))
+        self.assertTrue(read_bytes(os.path.join(directory, b'\xfe\x1b.ppm'))
+                        .startswith(b'P3\n4 3\n'))
+        with open(os.path.join(directory, b'\xfd.ppm'), 'wb') as other:
+            other.write(b'P3 2 1 255 0 0 0 0 0 0')
+        process = subprocess.Popen([sys.executable, os.path.join(HERE, 'ray_caster.py'),
+                                    '--compare', b'\xfd.ppm', 'image.ppm'], cwd=directory,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        output, errors = process.communicate(timeout=60)
+        self.assertEqual((process.returncode, output, errors),
+                         (1, b'the sizes differ: \\xfd.ppm is 2 x 1, image.ppm is 1 x 1\n', b''))
 
 
 class TestUserInterface(unittest.TestCase):
