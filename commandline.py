@@ -14,6 +14,7 @@ view is over MAX_PIXELS, or --compare lacks its two images.
 """
 
 import math
+import os
 import re
 
 USAGE = ('usage: python ray_caster.py <filename> [-eye x y z] '
@@ -154,21 +155,59 @@ class Settings:
         self.warnings = []
 
 
-def flag_values(flag, words):
-    """Return the values of flag read from words (the words after it), each
-    missing or bad one replaced by its default, and the warnings."""
-    _, defaults, parsers = FLAGS[flag]
+def flag_values(flag, words, defaults=None):
+    """Return the values of flag read from words (the words after it, up to
+    its count), each missing or bad one replaced by its default (from
+    defaults when given, else FLAGS), and the warnings about them."""
+    _, flag_defaults, parsers = FLAGS[flag]
+    defaults = flag_defaults if defaults is None else defaults
     values, warnings = [], []
     for position, (default, parse) in enumerate(zip(defaults, parsers)):
-        word = words[position] if position < len(words) else None
-        value = None if word is None else parse(word)
-        if value is None:
-            if word is not None:
-                warnings.append('%s: %r is not a usable value, using %r'
-                                % (flag, word, default))
-            value = default
+        value = default
+        if position < len(words):
+            value = parse(words[position])
+            if value is None:
+                warnings.append('%s: %s is not a usable value, using %s'
+                                % (flag, quoted(words[position]),
+                                   describe(flag, default)))
+                value = default
         values.append(value)
+    missing = defaults[len(words):]
+    if missing:
+        what = ('its value is missing' if len(defaults) == 1 else
+                '%d of its %d values are missing' % (len(missing), len(defaults)))
+        warnings.append('%s: %s, using %s' % (
+            flag, what, ' '.join(describe(flag, value) for value in missing)))
     return tuple(values), warnings
+
+
+def describe(flag, value):
+    """Return how a warning names the value of flag: the number or name,
+    or what None stands for."""
+    if value is None:
+        return {'-j': 'one process per core', '-o': 'none (no difference picture)'}[flag]
+    return value if isinstance(value, str) else repr(value)
+
+
+def quoted(word):
+    """Return a word of the command line quoted for a message, with
+    escapes for what would not print as itself (see shown)."""
+    return "'%s'" % shown(word)
+
+
+def shown(name):
+    """Return a file name or word as a message shows it: as it is when it
+    prints as itself, else with escapes (bytes that are not UTF-8 as
+    \\xff, control characters as \\n or \\x1b), so that no name can garble
+    a terminal or fail to print."""
+    text = os.fsencode(name).decode('utf-8', 'backslashreplace')
+    if text == name and name.isprintable():
+        return name
+    return ''.join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
+
+
+# In --compare mode only -o applies, and by default no picture is written.
+COMPARE_FLAGS = {'-o': (None,)}
 
 
 def parse_arguments(argv):
@@ -179,15 +218,19 @@ def parse_arguments(argv):
         return Settings('help')
     if argv and argv[0] == COMPARE_FLAG:
         names = list(argv[1:3])
-        if len(names) < 2 or any(name in FLAGS for name in names):
+        if (len(names) < 2 or any(name in FLAGS or name == COMPARE_FLAG
+                                  for name in names)):
             raise UsageError(COMPARE_USAGE)
         settings = Settings('compare')
         settings.compare = tuple(names)
         settings.output = None
-        _read_flags(settings, argv, 3)
+        _read_flags(settings, argv, 3, COMPARE_FLAGS)
         return settings
-    if not argv or argv[0] in FLAGS or argv[0] == COMPARE_FLAG:
+    if not argv or argv[0] in FLAGS:
         raise UsageError(USAGE)
+    if COMPARE_FLAG in argv:
+        raise UsageError('--compare comes first: %s'
+                         % COMPARE_USAGE[len('usage: '):])
     settings = Settings('render', argv[0])
     _read_flags(settings, argv, 1)
     width, height = settings.view[4:]
@@ -197,21 +240,29 @@ def parse_arguments(argv):
     return settings
 
 
-def _read_flags(settings, argv, index):
-    """Set the flags in argv from index on into settings."""
+def _read_flags(settings, argv, index, only=None):
+    """Set the flags in argv from index on into settings; with only (a dict
+    {flag: its defaults}), other flags are skipped with their values, with
+    a warning."""
     while index < len(argv):
         word = argv[index]
         index += 1
         if word not in FLAGS:
-            settings.warnings.append('ignoring unknown argument %r' % word)
+            settings.warnings.append('ignoring unknown argument %s' % quoted(word))
             continue
         name, defaults, _ = FLAGS[word]
+        if only is not None:
+            defaults = only.get(word)
         words = []
-        while (index < len(argv) and len(words) < len(defaults)
+        while (index < len(argv) and len(words) < len(FLAGS[word][1])
                and argv[index] not in FLAGS and argv[index] != COMPARE_FLAG):
             words.append(argv[index])
             index += 1
-        values, warnings = flag_values(word, words)
+        if defaults is None:
+            settings.warnings.append('ignoring %s%s: --compare takes only -o'
+                                     % (word, ' and its values' if words else ''))
+            continue
+        values, warnings = flag_values(word, words, defaults)
         if not defaults:  # a switch such as -q
             values = (True,)
         setattr(settings, name, values[0] if len(values) == 1 else values)

@@ -29,6 +29,7 @@ import time
 import commandline
 import image
 import render
+from commandline import shown
 from data import Color, Finish, Light, Point, Sphere
 
 # The eleven numbers of a sphere line, in order.
@@ -68,17 +69,6 @@ def cannot(verb, name, error):
     'cannot VERB NAME: reason', the reason from the OSError or ValueError."""
     reason = getattr(error, 'strerror', None) or error
     return 'cannot %s %s: %s' % (verb, shown(name), reason)
-
-
-def shown(name):
-    """Return a file name as a message shows it: as it is when it prints
-    as itself, else with escapes (bytes that are not UTF-8 as \\xff,
-    control characters as \\n or \\x1b), so that no name can garble a
-    terminal or fail to print."""
-    text = os.fsencode(name).decode('utf-8', 'backslashreplace')
-    if text == name and name.isprintable():
-        return name
-    return ''.join(c if c.isprintable() else ascii(c)[1:-1] for c in text)
 
 
 # ---------------------------------------------------------------- the scene

@@ -1140,13 +1140,15 @@ NOBODY = 65534
 
 def main_in(directory, argv):
     """Return (exit code, standard error) of ray_caster.main(argv) run in
-    directory."""
+    directory (the working directory is put back only where it can be: an
+    unprivileged child may not enter it)."""
     previous = os.getcwd()
     os.chdir(directory)
     try:
         return run_main(argv)
     finally:
-        os.chdir(previous)
+        with contextlib.suppress(OSError):
+            os.chdir(previous)
 
 
 def temporaries(directory):
@@ -1396,14 +1398,14 @@ class TestFaults(unittest.TestCase):
     def test_a_read_only_directory(self):
         # A writable image.ppm there is written in place; a new file cannot
         # be, and the message names the directory, not the file.
-        directory = self.scene_directory()
+        directory = self.scene_directory(os.path.join('casting_test', 'part5.in'))
         path = os.path.join(directory, 'image.ppm')
         if os.geteuid() == 0:
             os.chown(path, NOBODY, NOBODY)
         os.chmod(path, 0o666)
         os.chmod(directory, 0o555)
         self.addCleanup(os.chmod, directory, 0o755)
-        argv = [sample('casting_test', 'part5.in')] + SMALL_VIEW
+        argv = ['scene.in'] + SMALL_VIEW
         code, errors = without_privileges(main_in, directory, argv)
         self.assertEqual((code, errors), (0, ''))
         self.assertEqual(read_bytes(path),

@@ -760,8 +760,50 @@ class TestCommandline(unittest.TestCase):
 
     def test_bad_value_is_warned_about(self):
         warnings = self.parse('s.in -eye 1 bob 3').warnings
-        self.assertEqual(len(warnings), 1)
-        self.assertIn("'bob'", warnings[0])
+        self.assertEqual(warnings, ["-eye: 'bob' is not a usable value, using 0.0"])
+
+    def test_every_warning_says_what_is_used(self):
+        # Each row: a command line and its warnings, word for word.
+        rows = [
+            ('s.in -j 0', ["-j: '0' is not a usable value, using one process per core"]),
+            ('s.in -j abc', ["-j: 'abc' is not a usable value, using one process per core"]),
+            ('s.in -eye 1', ['-eye: 2 of its 3 values are missing, using 0.0 -14.0']),
+            ('s.in -view 1 2 -q', ['-view: 4 of its 6 values are missing, '
+                                   'using -7.5 7.5 512 384']),
+            ('s.in -o', ['-o: its value is missing, using image.ppm']),
+            ('--compare a b -o', ['-o: its value is missing, using none '
+                                  '(no difference picture)']),
+            ('--compare a b -eye 1 2 3 -q', ['ignoring -eye and its values: --compare '
+                                             'takes only -o',
+                                             'ignoring -q: --compare takes only -o']),
+            ('s.in -fish', ["ignoring unknown argument '-fish'"]),
+        ]
+        for line, expected in rows:
+            with self.subTest(line=line):
+                self.assertEqual(self.parse(line).warnings, expected)
+
+    def test_compare_mode_writes_no_picture_unless_asked(self):
+        self.assertIsNone(self.parse('--compare a b').output)
+        self.assertIsNone(self.parse('--compare a b -o').output)
+        self.assertEqual(self.parse('--compare a b -o d.png').output, 'd.png')
+
+    def test_compare_comes_first(self):
+        # A scene file and --compare after it would have rendered the scene.
+        with self.assertRaises(commandline.UsageError) as raised:
+            self.parse('scene.in --compare a.ppm b.ppm')
+        self.assertEqual(str(raised.exception),
+                         '--compare comes first: python ray_caster.py --compare '
+                         '<a.ppm> <b.ppm> [-o difference.png]')
+
+    def test_shown_escapes_what_would_not_print(self):
+        # Each row: a name (from argv, bytes that are not UTF-8 decoded as
+        # surrogates) and how messages show it.
+        rows = [('image.ppm', 'image.ppm'), ('caf\u00e9.ppm', 'caf\u00e9.ppm'),
+                ('\udcff.in', '\\xff.in'), ('a\nb', 'a\\nb'),
+                ('\x1b[2J', '\\x1b[2J'), ('a\x00b', 'a\\x00b')]
+        for name, expected in rows:
+            with self.subTest(name=name):
+                self.assertEqual(commandline.shown(name), expected)
 
     def test_width_and_height_must_be_positive_whole_numbers(self):
         # Each row: the width and height words and the sizes they give.
