@@ -93,19 +93,51 @@ def sphere_from_line(line):
 
 def scene_lines(stream):
     """Yield the lines of a binary stream as text, with None in place of a
-    line longer than MAX_LINE bytes (which is read past, not kept)."""
+    line longer than MAX_LINE bytes (which is read past, not kept).
+
+    A line ends at \\n, \\r\\n or a lone \\r (as old Mac editors wrote), and
+    a UTF-8 byte-order mark at the start is dropped. Bytes that are not
+    ASCII cannot be part of a number, so the one-to-one latin-1 decoding
+    keeps every line and leaves such a line malformed."""
+    pending = _start_of(stream)
+    skipping = False  # past a line too long to keep, up to its end
     while True:
-        line = stream.readline(MAX_LINE)
-        if not line:
+        block = stream.read(_READ_BLOCK)
+        data = pending + block
+        if block:
+            end = max(data.rfind(b'\n'), data.rfind(b'\r', 0, len(data) - 1))
+            complete, pending = data[:end + 1], data[end + 1:]
+        else:
+            complete, pending = data, b''
+        lines = complete.splitlines()
+        if skipping and lines:
+            del lines[0]  # the rest of the long line
+            skipping = False
+        for line in lines:
+            yield None if len(line) > MAX_LINE else line.decode('latin-1')
+        if len(pending) > MAX_LINE:
+            if not skipping:
+                yield None
+            pending, skipping = b'', True
+        if not block:
             return
-        if len(line) == MAX_LINE and not line.endswith(b'\n'):
-            while line and not line.endswith(b'\n'):
-                line = stream.readline(MAX_LINE)
-            yield None
-            continue
-        # Bytes that are not ASCII cannot be part of a number, so a
-        # one-to-one decoding keeps every line and leaves it malformed.
-        yield line.decode('latin-1')
+
+
+# Scene files are read in blocks of this many bytes.
+_READ_BLOCK = 1 << 16
+_BYTE_ORDER_MARK = b'\xef\xbb\xbf'
+
+
+def _start_of(stream):
+    """Return the first bytes of stream with a UTF-8 byte-order mark
+    dropped (reading until three bytes are in, or the stream ends)."""
+    start = b''
+    while len(start) < len(_BYTE_ORDER_MARK):
+        more = stream.read(len(_BYTE_ORDER_MARK) - len(start))
+        if not more:
+            break
+        start += more
+    return start[len(_BYTE_ORDER_MARK):] if start == _BYTE_ORDER_MARK else start
 
 
 def read_spheres(lines, warn):

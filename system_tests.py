@@ -738,6 +738,25 @@ class TestRayCaster(unittest.TestCase):
                 self.assertEqual(ray_caster.load_scene(sample(name), self.fail),
                                  expected)
 
+    def test_scene_files_from_other_editors(self):
+        # Each row: sphere.in's bytes as another editor saves them. A UTF-8
+        # byte-order mark (Notepad) used to make line 1 malformed, and lone
+        # CR line ends (old Mac editors) the whole file one malformed line.
+        text = read_bytes(sample('sphere.in'))
+        expected = ray_caster.load_scene(sample('sphere.in'), self.fail)
+        rows = {'byte-order mark': b'\xef\xbb\xbf' + text,
+                'CR line ends': text.replace(b'\n', b'\r'),
+                'both, and CRLF': b'\xef\xbb\xbf' + text.replace(b'\n', b'\r\n'),
+                'a blank CR line': text.replace(b'\n', b'\r\r', 1)}
+        for name, data in rows.items():
+            with self.subTest(name=name), in_temporary_directory():
+                with open('scene.in', 'wb') as scene:
+                    scene.write(data)
+                messages = []
+                self.assertEqual(ray_caster.load_scene('scene.in', messages.append), expected)
+                self.assertEqual(messages, ['malformed sphere on line 2 ... skipping']
+                                 if name == 'a blank CR line' else [])
+
     def test_no_arguments_prints_usage_and_exits_2(self):
         code, errors = run_main([])
         self.assertEqual(code, 2)
