@@ -415,54 +415,70 @@ def render_image(settings, spheres, warn):
 
 # ---------------------------------------------------------------- compare
 
-def read_image(path):
-    """Return (width, height, pixels) of a PPM file; raise RayCasterError
-    when it cannot be read or is not a PPM image."""
+def open_image(path, files):
+    """Return a PpmReader of the file path, which files (an ExitStack)
+    closes; raise RayCasterError when it cannot be opened or its header
+    read, image.ImageError (naming it) when it is not a PPM image."""
     try:
-        with open(path, 'rb') as stream:
-            data = stream.read()
-        return image.read_ppm(data)
-    except OSError as error:
+        stream = files.enter_context(open(path, 'rb'))
+        status = os.fstat(stream.fileno())
+    except (OSError, ValueError) as error:
         raise RayCasterError(cannot('read', path, error))
-    except image.ImageError as error:
-        raise RayCasterError('%s: %s' % (path, error))
+    size = status.st_size if stat.S_ISREG(status.st_mode) else None
+    return image.PpmReader(stream, size, shown(path))
+
+
+class _Unreported(Exception):
+    """Standard output could not take the comparison's report."""
 
 
 def compare_images(settings, say, warn):
-    """Compare the two images settings names, saying the result and warning
-    of errors; return the exit code."""
+    """Compare the two images settings names, as streams, saying the first
+    differing pixels as they are found and then the result, and writing the
+    picture of where they differ to settings.output if it names a file;
+    return the exit code: 0 the same, 1 they differ, 2 they could not be
+    compared or the result not reported."""
     first, second = settings.compare
+
+    def report(column, row, pixel, other):
+        if not say('(%d, %d): %s has %d %d %d, %s has %d %d %d'
+                   % ((column, row, shown(first)) + pixel + (shown(second),) + other)):
+            raise _Unreported()
+
     try:
-        if settings.output is not None:
-            _refuse_overwriting(settings.output, [first, second])
-        (w1, h1, a), (w2, h2, b) = read_image(first), read_image(second)
-    except RayCasterError as error:
+        with contextlib.ExitStack() as files:
+            if settings.output is not None:
+                _refuse_overwriting(settings.output, [first, second])
+            a, b = open_image(first, files), open_image(second, files)
+            if (a.width, a.height) != (b.width, b.height):
+                reported = say('the sizes differ: %s is %d x %d, %s is %d x %d'
+                               % (shown(first), a.width, a.height,
+                                  shown(second), b.width, b.height))
+                return EXIT_ERROR if reported else EXIT_USAGE
+            if settings.output is None:
+                pixels, largest = image.compare(a, b, report=report)
+            else:
+                with replacing(settings.output) as stream:
+                    picture = image.PictureWriter(stream, a.width, a.height,
+                                                  image_kind(settings.output))
+                    pixels, largest = image.compare(a, b, picture, report)
+                    picture.close()
+    except (RayCasterError, image.ImageError) as error:
         warn('ray_caster: %s' % error)
         return EXIT_USAGE
-    if (w1, h1) != (w2, h2):
-        reported = say('the sizes differ: %s is %d x %d, %s is %d x %d'
-                       % (shown(first), w1, h1, shown(second), w2, h2))
-        return EXIT_ERROR if reported else EXIT_USAGE
-    pixels, largest = image.compare(a, b)
-    if pixels == 0:
-        reported = say('identical: %d x %d' % (w1, h1))
-    else:
-        reported = say('%d x %d: %d pixel%s differ, largest channel difference %d'
-                       % (w1, h1, pixels, '' if pixels == 1 else 's', largest))
-    if not reported:
+    except OSError as error:
+        warn('ray_caster: ' + cannot('write', settings.output, error))
         return EXIT_USAGE
-    if settings.output is not None:
-        picture = image.difference_pixels(a, b)
-        try:
-            with replacing(settings.output) as stream:
-                if image_kind(settings.output) == 'png':
-                    stream.write(image.png_bytes(w1, h1, picture))
-                else:
-                    stream.write(image.p3_header(w1, h1).encode('ascii'))
-                    stream.write(''.join('%d\n' % v for v in picture).encode('ascii'))
-        except OSError as error:
-            warn('ray_caster: ' + cannot('write', settings.output, error))
-            return EXIT_USAGE
+    except _Unreported:
+        return EXIT_USAGE
+    if pixels == 0:
+        summary = 'identical: %d x %d' % (a.width, a.height)
+    else:
+        summary = ('%d x %d: %d pixel%s, largest channel difference %d'
+                   % (a.width, a.height, pixels,
+                      ' differs' if pixels == 1 else 's differ', largest))
+    if not say(summary):
+        return EXIT_USAGE
     return EXIT_OK if pixels == 0 else EXIT_ERROR
 
 

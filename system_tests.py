@@ -25,6 +25,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import unittest
 import unittest.mock
@@ -1181,6 +1182,53 @@ def processes_naming(text):
             and text.encode() in _command_line(pid)]
 
 
+# Runs a command in a process of its own session and reports, on the file
+# descriptor it is given, the command's pid and then its wait status and
+# peak memory. A process forked from this test process would count the
+# test's own memory in its peak; one forked from this small one does not.
+_MEASURING = r"""
+import os, sys
+report = os.fdopen(int(sys.argv[1]), 'w')
+pid = os.fork()
+if pid == 0:
+    os.setsid()
+    os.execv(sys.argv[2], sys.argv[2:])
+report.write('%d\n' % pid)
+report.flush()
+_, status, usage = os.wait4(pid, 0)
+report.write('%d %d\n' % (status, usage.ru_maxrss))
+"""
+
+
+class Measured:
+    """A program of this package started through _MEASURING: pid is the
+    program's own (signal it there), stdout and stderr are its pipes, and
+    finish() waits for it."""
+
+    def __init__(self, directory, argv, script='ray_caster.py', **options):
+        read_end, write_end = os.pipe()
+        options.setdefault('stdout', subprocess.PIPE)
+        options.setdefault('stderr', subprocess.PIPE)
+        self.wrapper = subprocess.Popen(
+            [sys.executable, '-c', _MEASURING, str(write_end), sys.executable,
+             os.path.join(HERE, script)] + list(argv), cwd=directory,
+            pass_fds=(write_end,), **options)
+        os.close(write_end)
+        self.report = os.fdopen(read_end)
+        self.pid = int(self.report.readline())
+        self.stdout, self.stderr = self.wrapper.stdout, self.wrapper.stderr
+
+    def finish(self):
+        """Wait for the program; return (exit code, standard output,
+        standard error, peak memory in MiB of it and the workers it
+        reaped)."""
+        output, errors = self.wrapper.communicate(timeout=120)
+        status, peak = map(int, self.report.read().split())
+        self.report.close()
+        code = -os.WTERMSIG(status) if os.WIFSIGNALED(status) else os.WEXITSTATUS(status)
+        return code, output or b'', errors or b'', peak / 1024
+
+
 class TestFaults(unittest.TestCase):
     """Every promise README makes, kept under faults: workers that die,
     signals at any moment, standard streams that close or fill, output
@@ -1394,8 +1442,93 @@ class TestFaults(unittest.TestCase):
         with open(path, 'wb') as out:
             inode = os.fstat(out.fileno()).st_ino
             process = self.program(directory, *argv, stdout=out)
-            self.assertEqual(process.wait(timeout=60), 0)
+            _, errors = process.communicate(timeout=60)
+            self.assertEqual((process.returncode, errors), (0, b''))
         self.assertEqual((os.stat(path).st_ino, read_bytes(path)), (inode, expected))
+
+    # --compare on hostile files.
+
+    def compare_files(self, directory, first, second, *more):
+        """Run --compare on two files of directory in a process of its own;
+        return the exit code, standard output and error, and peak MiB."""
+        return Measured(directory, ['--compare', first, second] + list(more)).finish()
+
+    def test_compare_streams_large_images_in_bounded_memory(self):
+        # Two P3 files of 1536 x 1024 pixels (17 MiB each, one value a
+        # line as the course writes them) that differ in their last pixel:
+        # the whole file read once used to take 22 times its size.
+        directory = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, directory, True)
+        values = 3 * 1536 * 1024
+        body = b'200\n' * (values - 1)
+        for name, last in (('a.ppm', b'200\n'), ('b.ppm', b'201\n')):
+            with open(os.path.join(directory, name), 'wb') as out:
+                out.write(b'P3\n1536 1024\n255\n' + body + last)
+        code, output, errors, peak = self.compare_files(directory, 'a.ppm', 'b.ppm',
+                                                        '-o', 'd.png')
+        self.assertEqual((code, errors), (1, b''))
+        self.assertEqual(output, b'(1535, 1023): a.ppm has 200 200 200, b.ppm has 200 200 201\n'
+                                 b'1536 x 1024: 1 pixel differs, largest channel difference 1\n')
+        self.assertLess(peak, 60)
+        width, height, pixels = decode_png(read_bytes(os.path.join(directory, 'd.png')))
+        self.assertEqual((width, height, pixels[-3:]), (1536, 1024, bytes([255, 0, 0])))
+
+    def test_compare_refuses_what_cannot_be_an_image_at_once(self):
+        # Each row: a file (or a device), and the one line it gets. /dev/zero
+        # used to be read whole (24 GB before the kernel killed it).
+        directory = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, directory, True)
+        files = {'huge.ppm': b'P6 100000 100000 255\n' + bytes(300),
+                 'minus.ppm': b'P3 1 1 255 0 -1 0\n',
+                 'good.ppm': b'P3 1 1 255 0 0 0\n'}
+        for name, data in files.items():
+            with open(os.path.join(directory, name), 'wb') as out:
+                out.write(data)
+        rows = [('/dev/zero', b'ray_caster: /dev/zero: not a PPM image (P3 or P6)\n'),
+                ('huge.ppm', b'ray_caster: huge.ppm: the image data is short: '
+                             b'100000 x 100000 needs 30,000,000,021 bytes or more, '
+                             b'the file has 321\n'),
+                ('minus.ppm', b"ray_caster: minus.ppm: pixel (0, 0) is not a whole "
+                              b"number: '-1'\n"),
+                ('missing.ppm', b'ray_caster: cannot read missing.ppm: '
+                                b'No such file or directory\n')]
+        for name, expected in rows:
+            with self.subTest(name=name):
+                code, output, errors, peak = self.compare_files(directory, name, 'good.ppm')
+                self.assertEqual((code, output, errors), (2, b'', expected))
+                self.assertLess(peak, 60)
+
+    def test_compare_of_an_endless_stream_stops_on_a_signal(self):
+        # Two FIFOs that go on giving pixels of a vast image: the compare
+        # reads them in bounded memory and ends on SIGTERM, as a render
+        # does (it used to ignore SIGTERM while it read a file whole).
+        directory = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, directory, True)
+        fifos = [os.path.join(directory, name) for name in ('a.ppm', 'b.ppm')]
+        for fifo in fifos:
+            os.mkfifo(fifo)
+        fed = [0, 0]
+
+        def feed(number):
+            with open(fifos[number], 'wb') as out, \
+                    contextlib.suppress(BrokenPipeError):
+                out.write(b'P6 100000 100000 255\n')
+                for _ in range(1 << 16):  # until the reader goes (or 4 GiB)
+                    out.write(bytes(1 << 16))
+                    fed[number] += 1
+
+        feeders = [threading.Thread(target=feed, args=(number,)) for number in (0, 1)]
+        for feeder in feeders:
+            feeder.start()
+        program = Measured(directory, ['--compare', 'a.ppm', 'b.ppm'])
+        while min(fed) < 64:  # 4 MiB each: far past a block
+            time.sleep(0.01)
+        os.kill(program.pid, signal.SIGTERM)
+        code, output, errors, peak = program.finish()
+        for feeder in feeders:
+            feeder.join(timeout=60)
+        self.assertEqual((code, output, errors), (143, b'', b'terminated\n'))
+        self.assertLess(peak, 60)
 
     # Output files of every kind.
 
@@ -1528,8 +1661,12 @@ class TestUserInterface(unittest.TestCase):
         words = course.split(b'\n')
         words[4 + 3 * 45] = b'%d' % (int(words[4 + 3 * 45]) ^ 1)  # one channel, by 1
         code, out, errors, pictures = self.compare(course, b'\n'.join(words), '-o', 'd.png')
+        # Pixel 45 is column 5 of row 2; its green channel changed.
+        red, green, blue = (int(word) for word in course.split(b'\n')[3 + 3 * 45:6 + 3 * 45])
         self.assertEqual((code, out, errors),
-                         (1, '20 x 20: 1 pixel differ, largest channel difference 1\n', ''))
+                         (1, '(5, 2): a.ppm has %d %d %d, b.ppm has %d %d %d\n'
+                             '20 x 20: 1 pixel differs, largest channel difference 1\n'
+                          % (red, green, blue, red, green ^ 1, blue), ''))
         width, height, pixels = decode_png(pictures['d.png'])
         self.assertEqual((width, height), (20, 20))
         reds = [i // 3 for i in range(0, len(pixels), 3) if pixels[i + 1] == 0]
