@@ -18,12 +18,14 @@ rounding and all, so that the renderer that uses them gives the same bytes
 as one that tries every sphere. Every angular bound is widened by MARGIN,
 far beyond the rounding error of the intersection test.
 
-Ranges this guarantees:
-- the screen bins, the light buffer, the cones and the early out hold when
-  every coordinate and radius of the view, eye, light and spheres lies
-  within CULLING_RANGE (1e75) and the eye lies at least 1/CULLING_RANGE off
-  the view plane (within_culling_range tells); beyond, every ray must try
-  every sphere;
+Ranges this guarantees (within_culling_range tells):
+- the screen bins hold for the spheres within CULLING_RANGE (1e75), when
+  the eye and the view are within it and the eye at least 1/CULLING_RANGE
+  off the view plane or exactly on it; a sphere beyond is in every pixel;
+- the light buffer, the cones and the early out hold for shadow rays from
+  points on spheres within the range, with the eye and the view within it
+  (they place the points), for the spheres within it (the light buffer and
+  cones with the light within it too); the rest must be tried in full;
 - own_clearance holds for spheres whose centre coordinates and radius lie
   within CLEARANCE_RANGE (1e9); beyond, it claims nothing.
 
@@ -33,6 +35,7 @@ for a direction (U, V); m is the unit vector from the light to a centre.
 
 import bisect
 import math
+from array import array
 
 from cast import SURFACE_OFFSET
 from vector_math import SMALLEST_SAFE_SQUARE
@@ -74,22 +77,28 @@ _LEAST_SQUARE_SPARE = 1e-12
 
 # Rows with at most this many spheres' spans are cut at the span edges.
 _FEW_SPANS = 8
-# Each block of this many rows keeps the boxes that reach into it.
+# Rows look for the boxes that reach them a block of this many rows at once.
 _BLOCK_ROWS = 8
-# The light buffer's grid has at most this many cells a side.
+# The light buffer's grid has at most this many cells a side, and holds
+# at most this many entries a sphere on average.
 _GRID_SIDE = 512
+_CELLS_PER_SPHERE = 32
 
 
-def within_culling_range(numbers, spheres, eye_z):
-    """Return True when the numbers (view, eye and light coordinates) and
-    the spheres (x, y, z, radius tuples) lie within CULLING_RANGE and eye_z
-    at least 1/CULLING_RANGE off the view plane: where culling leaves out
-    no sphere that the floats would hit."""
+def within_culling_range(*numbers):
+    """Return True when every one of the numbers (coordinates and radii)
+    lies within CULLING_RANGE, where culling leaves out nothing the floats
+    would hit."""
     limit = CULLING_RANGE
-    return (all(abs(number) <= limit for number in numbers)
-            and abs(eye_z) >= 1 / limit
-            and all(abs(x) <= limit and abs(y) <= limit and abs(z) <= limit
-                    and abs(radius) <= limit for x, y, z, radius in spheres))
+    return all(-limit <= number <= limit for number in numbers)
+
+
+def primary_culling_holds(eye_z):
+    """Return True when the screen bins hold for an eye at eye_z (with the
+    eye and the view within range): at least 1/CULLING_RANGE off the view
+    plane, so that no primary ray's squared length underflows, or exactly
+    on it (see ScreenBins)."""
+    return eye_z == 0.0 or abs(eye_z) >= 1 / CULLING_RANGE
 
 
 def slope_range(u, v, radius):
@@ -157,9 +166,9 @@ def light_cone(light, center, radius):
             -math.cos(spread + MARGIN), gap * CONE_REACH - distance)
 
 
-def own_clearance(sphere):
-    """Return (least_square, least_slope) for sphere: where a point hit on
-    it has |hit - centre|**2, as the fast path computes it, of at least
+def own_clearance(x, y, z, radius):
+    """Return (least_square, least_slope) for the sphere of centre (x, y,
+    z) and radius: where a point hit on it has |hit - centre|**2, as the fast path computes it, of at least
     least_square, and L_dir . N of at least least_slope, the shadow ray
     from p_e starts outside the sphere heading away from it. As computed,
     f . L_dir > AWAY_LEAST_B and f . f - radius**2 > AWAY_LEAST_C (f = p_e -
@@ -174,8 +183,8 @@ def own_clearance(sphere):
     and f . f - radius**2 >= 0.8 s radius + 0.16 s**2, beside rounding of
     at most 5u (radius + 0.4 s)**2. least_slope = 2e-14 + 5u (M + 1) / s
     makes (rho + s)(L_dir . N - 12u), the least f . L_dir, exceed 1.01 |G|."""
-    center, radius = sphere.center, abs(sphere.radius)
-    largest = max(abs(center.x), abs(center.y), abs(center.z))
+    radius = abs(radius)
+    largest = max(abs(x), abs(y), abs(z))
     if not (largest <= CLEARANCE_RANGE and radius <= CLEARANCE_RANGE):
         return math.inf, math.inf
     least_radius = max(0.0, radius - SURFACE_OFFSET / 2)
@@ -192,73 +201,118 @@ class ScreenBins:
     points (xs[i], ys[j], 0) of the view. Each sphere gets the box of pixel
     columns i0..i1 and rows j0..j1 that its silhouette may cover, from its
     extent in the xz and yz planes; a sphere no primary ray can reach gets
-    none. Each block of _BLOCK_ROWS rows lists the boxes that reach into
-    it, so that a row looks only at those."""
+    none. Rows are asked for in order (within each process), and a sweep
+    keeps the boxes that reach them: memory grows with the spheres, not
+    with the size of the image.
 
-    def __init__(self, eye, xs, ys, spheres, items=None, cull=True):
+    With the eye on the view plane every primary ray lies in the plane
+    z = eye z, and a sphere is kept, in every pixel, only where (eye z -
+    z)**2 >= radius**2 as computed: elsewhere the ray's q has qz = fz
+    exactly (its dz is 0), so the discriminant radius**2 - |q|**2 is
+    negative, as the intersection test computes it, for every ray."""
+
+    def __init__(self, eye, xs, ys, spheres, items=None, cull=True, binned=None):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
-        and spheres, a list of (x, y, z, radius) tuples; the pixels list
-        items[index] for each sphere (by default its index); cull=False puts
-        every sphere in every pixel."""
-        self.width = len(xs)
+        (sequences, computed on demand if need be) and spheres, a list of
+        (x, y, z, radius) tuples; the pixels list items[index] for each
+        sphere (by default its index). cull=False puts every sphere in
+        every pixel, and so does binned[index] False for one sphere (one
+        beyond the range where its bounds are proven)."""
+        self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
         depth = 0.0 - ez  # the z component of every primary ray
-        self.boxes = []
-        if depth == 0.0 or not cull:  # rays parallel to the view plane
-            self.boxes = [(index, 0, len(xs) - 1, 0, len(ys) - 1)
-                          for index in range(len(spheres))]
-            self._block_boxes(len(ys), every=True)
-            return
-        side = 1.0 if depth > 0.0 else -1.0
-        columns = _Monotone([(x - ex) / abs(depth) for x in xs])
-        rows = _Monotone([(y - ey) / abs(depth) for y in ys])
-        for index, (x, y, z, radius) in enumerate(spheres):
-            # An overflowing difference makes slope_range give every slope.
-            x_range = slope_range(x - ex, (z - ez) * side, radius)
-            y_range = slope_range(y - ey, (z - ez) * side, radius)
-            if x_range is None or y_range is None:
-                continue
-            i0, i1 = columns.span(*x_range)
-            j0, j1 = rows.span(*y_range)
-            if i0 <= i1 and j0 <= j1:
-                self.boxes.append((index, i0, i1, j0, j1))
-        self._block_boxes(len(ys))
+        everywhere = (0, self.width - 1, 0, self.height - 1)
+        boxes = []  # (index, item, i0, i1, j0, j1)
+        if not cull:
+            boxes = [(index, self.items[index]) + everywhere
+                     for index in range(len(spheres))]
+        elif depth == 0.0:
+            for index, (x, y, z, radius) in enumerate(spheres):
+                fz = ez - z
+                if fz * fz <= radius * radius:
+                    boxes.append((index, self.items[index]) + everywhere)
+        else:
+            side = 1.0 if depth > 0.0 else -1.0
+            columns = _Monotone(_slopes(xs, ex, abs(depth)))
+            rows = _Monotone(_slopes(ys, ey, abs(depth)))
+            for index, (x, y, z, radius) in enumerate(spheres):
+                if binned is not None and not binned[index]:
+                    boxes.append((index, self.items[index]) + everywhere)
+                    continue
+                # An overflowing difference makes slope_range give every slope.
+                x_range = slope_range(x - ex, (z - ez) * side, radius)
+                y_range = slope_range(y - ey, (z - ez) * side, radius)
+                if x_range is None or y_range is None:
+                    continue
+                i0, i1 = columns.span(*x_range)
+                j0, j1 = rows.span(*y_range)
+                if i0 <= i1 and j0 <= j1:
+                    boxes.append((index, self.items[index], i0, i1, j0, j1))
+        # In the order of their first rows, for the sweep.
+        boxes.sort(key=lambda box: box[4])
+        self._by_first_row = boxes
+        self._restart()
 
-    def _block_boxes(self, height, every=False):
-        """Fill self.blocks: for each block of rows, the boxes (with their
-        items) that reach into it, in scene order; every=True: all boxes
-        reach every row, and all blocks share one list."""
-        count = (height + _BLOCK_ROWS - 1) // _BLOCK_ROWS
-        if every:
-            shared = [(self.items[index], i0, i1, j0, j1)
-                      for index, i0, i1, j0, j1 in self.boxes]
-            self.blocks = [shared] * count
-            return
-        self.blocks = [[] for _ in range(count)]
-        for index, i0, i1, j0, j1 in self.boxes:
-            box = (self.items[index], i0, i1, j0, j1)
-            for block in range(j0 // _BLOCK_ROWS, j1 // _BLOCK_ROWS + 1):
-                self.blocks[block].append(box)
+    @property
+    def boxes(self):
+        """Each sphere's box, (index, i0, i1, j0, j1), in scene order."""
+        return sorted((index, i0, i1, j0, j1)
+                      for index, _, i0, i1, j0, j1 in self._by_first_row)
 
-    def rows(self, start, stop):
+    def _restart(self):
+        """Begin the sweep over the rows again from the top."""
+        self._next = 0       # in _by_first_row, the first box not yet seen
+        self._active = []    # the boxes seen that may still reach a row
+        self._in_order = []  # the same, in scene order
+        self._swept_to = 0   # no row above this is asked for any more
+
+    def _reaching(self, start, stop):
+        """Return the boxes (index, item, i0, i1, j0, j1) that reach a row
+        from start to stop - 1, in scene order."""
+        if start < self._swept_to:
+            self._restart()
+        by_first_row, active = self._by_first_row, self._active
+        added = False
+        while self._next < len(by_first_row) and by_first_row[self._next][4] < stop:
+            active.append(by_first_row[self._next])
+            self._next += 1
+            added = True
+        kept = [box for box in active if box[5] >= start]
+        if added or len(kept) != len(active):
+            self._in_order = sorted(kept)
+        self._active, self._swept_to = kept, start
+        return self._in_order
+
+    def rows(self, start, stop, first=0, last=None):
         """Yield, for each row from start to stop, a list holding for each
-        pixel None or the items of the spheres its ray may meet, in scene
-        order (pixels may share one list: it is not to be changed)."""
+        pixel of the columns first..last-1 (all by default) None or the
+        items of the spheres its ray may meet, in scene order (pixels may
+        share one list: it is not to be changed)."""
+        last = self.width if last is None else last
+        whole = first == 0 and last == self.width
+        reaching = []
         for j in range(start, stop):
-            pixels = [None] * self.width
-            spans = [(item, i0, i1)
-                     for item, i0, i1, j0, j1 in self.blocks[j // _BLOCK_ROWS]
-                     if j0 <= j <= j1]
+            if j == start or j % _BLOCK_ROWS == 0:
+                # The boxes that reach this row's block of rows.
+                reaching = self._reaching(j, min(stop, (j // _BLOCK_ROWS + 1) * _BLOCK_ROWS))
+            pixels = [None] * (last - first)
+            if whole:
+                spans = [(item, i0, i1) for _, item, i0, i1, j0, j1 in reaching
+                         if j0 <= j <= j1]
+            else:
+                spans = [(item, max(i0, first) - first, min(i1, last - 1) - first)
+                         for _, item, i0, i1, j0, j1 in reaching
+                         if j0 <= j <= j1 and i0 < last and i1 >= first]
             if len(spans) <= _FEW_SPANS:
                 # Few wide spans (sphere.in's floor covers whole rows): the
                 # pixels between two span edges share one list.
                 edges = sorted({i0 for _, i0, _ in spans}
                                | {i1 + 1 for _, _, i1 in spans})
                 for left, right in zip(edges, edges[1:]):
-                    items = [item for item, i0, i1 in spans if i0 <= left <= i1]
-                    if items:
-                        pixels[left:right] = [items] * (right - left)
+                    here = [item for item, i0, i1 in spans if i0 <= left <= i1]
+                    if here:
+                        pixels[left:right] = [here] * (right - left)
             else:
                 for item, i0, i1 in spans:
                     for i in range(i0, i1 + 1):
@@ -269,13 +323,57 @@ class ScreenBins:
             yield pixels
 
 
+# Up to this many pixels along an axis, the primary rays' slopes are listed
+# (a list is searched many times faster); beyond, they are computed on
+# demand, so that memory does not grow with the image.
+_LISTED_SLOPES = 1 << 16
+
+
+def _slopes(coordinates, origin, depth):
+    """Return the sequence (coordinates[i] - origin) / depth: a list, or
+    for a long axis a _Slopes that computes each when asked."""
+    if len(coordinates) <= _LISTED_SLOPES:
+        return [(x - origin) / depth for x in coordinates]
+    return _Slopes(coordinates, origin, depth)
+
+
+class _Slopes:
+    """The sequence (coordinates[i] - origin) / depth, computed on demand:
+    the slopes of the primary rays across a row or down a column."""
+
+    def __init__(self, coordinates, origin, depth):
+        self.coordinates, self.origin, self.depth = coordinates, origin, depth
+
+    def __len__(self):
+        return len(self.coordinates)
+
+    def __getitem__(self, index):
+        return (self.coordinates[index] - self.origin) / self.depth
+
+
+class _Negated:
+    """The sequence -values[i], computed on demand."""
+
+    def __init__(self, values):
+        self.values = values
+
+    def __len__(self):
+        return len(self.values)
+
+    def __getitem__(self, index):
+        return -self.values[index]
+
+
 class _Monotone:
-    """A list of values sorted up or down, searched for the indices whose
-    values lie in a range."""
+    """A sequence of values sorted up or down, searched for the indices
+    whose values lie in a range."""
 
     def __init__(self, values):
         self.descending = len(values) > 1 and values[0] > values[-1]
-        self.keys = [-v for v in values] if self.descending else values
+        self.keys = values
+        if self.descending:
+            self.keys = ([-value for value in values] if isinstance(values, list)
+                         else _Negated(values))
 
     def span(self, low, high):
         """Return (first, last), the indices whose values lie in
@@ -310,7 +408,8 @@ class LightBuffer:
         sz = sum(s[2] for s in spheres) / len(spheres) - lz
         self.axis = _orthonormal_basis(sx, sy, sz)
         (e1x, e1y, e1z), (e2x, e2y, e2z), (ax, ay, az) = self.axis
-        boxes = []
+        # Each box: its item, and its u and v ranges kept flat (4 floats).
+        boxed, ranges = [], array('d')
         for item, (x, y, z, radius) in zip(items, spheres):
             x, y, z = x - lx, y - ly, z - lz
             w = x * ax + y * ay + z * az
@@ -325,8 +424,9 @@ class LightBuffer:
             if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
                 self.always.append(item)
             else:
-                boxes.append((item, u_range, v_range))
-        self._grid(boxes)
+                boxed.append(item)
+                ranges.extend(u_range + v_range)
+        self._grid(boxed, ranges)
 
     def coordinates(self, x, y, z):
         """Return the (u, v, w) components of a vector along the axes."""
@@ -335,27 +435,33 @@ class LightBuffer:
                 x * e2[0] + y * e2[1] + z * e2[2],
                 x * a[0] + y * a[1] + z * a[2])
 
-    def _grid(self, boxes):
-        """Spread the boxes over a square grid of about four cells per box,
-        kept as one flat list of (side + 1) ** 2 cells (None when empty)."""
+    def _grid(self, boxed, ranges):
+        """Spread the boxes (the items boxed, with their u and v ranges four
+        floats each in ranges) over a square grid of about four cells per
+        box, kept as one flat list of (side + 1) ** 2 cells (None when
+        empty)."""
         self.origin, self.cell_size, self.side = (0.0, 0.0), 1.0, 0
         self.cells = [None]
-        if not boxes:
+        if not boxed:
             return
-        u0 = min(b[1][0] for b in boxes)
-        v0 = min(b[2][0] for b in boxes)
-        extent = max(max(b[1][1] for b in boxes) - u0,
-                     max(b[2][1] for b in boxes) - v0)
-        side = max(1, min(_GRID_SIDE, int(math.sqrt(len(boxes)) * 2)))
+        u0, v0 = min(ranges[0::4]), min(ranges[2::4])
+        extent = max(max(ranges[1::4]) - u0, max(ranges[3::4]) - v0)
+        if not (extent / _GRID_SIDE) < math.inf:  # more than floats hold
+            self.always.extend(boxed)
+            return
+        side = max(1, min(_GRID_SIDE, int(math.sqrt(len(boxed)) * 2)))
+        # Spheres crowded on one another (copies of one scene) would fill
+        # many cells each: a coarser grid keeps the entries in bounds.
+        while side > 1 and (sum(area for area in self._areas(side, extent, ranges))
+                            > _CELLS_PER_SPHERE * len(boxed)):
+            side //= 2
         size = (extent / side) or 1.0
-        if not size < math.inf:  # the boxes span more than floats hold
-            self.always.extend(b[0] for b in boxes)
-            return
         self.origin, self.cell_size, self.side = (u0, v0), size, side + 1
         cells = self.cells = [None] * (side + 1) ** 2
         crowded = side * side // 4 + 4
         floor = math.floor
-        for item, (ul, uh), (vl, vh) in boxes:
+        for number, item in enumerate(boxed):
+            ul, uh, vl, vh = ranges[4 * number:4 * number + 4]
             i0, i1 = floor((ul - u0) / size), min(side, floor((uh - u0) / size))
             j0, j1 = floor((vl - v0) / size), min(side, floor((vh - v0) / size))
             if (i1 - i0 + 1) * (j1 - j0 + 1) > crowded:
@@ -367,6 +473,20 @@ class LightBuffer:
                         cells[cell] = [item]
                     else:
                         cells[cell].append(item)
+
+    @staticmethod
+    def _areas(side, extent, ranges):
+        """Yield the cells each box would take on a grid of side cells a
+        side over extent (those a crowded box would not take count 0)."""
+        u0, v0 = min(ranges[0::4]), min(ranges[2::4])
+        size = (extent / side) or 1.0
+        crowded = side * side // 4 + 4
+        floor = math.floor
+        for start in range(0, len(ranges), 4):
+            ul, uh, vl, vh = ranges[start:start + 4]
+            area = ((min(side, floor((uh - u0) / size)) - floor((ul - u0) / size) + 1)
+                    * (min(side, floor((vh - v0) / size)) - floor((vl - v0) / size) + 1))
+            yield area if area <= crowded else 0
 
     def candidates(self, x, y, z):
         """Return two lists that together name the spheres that may block

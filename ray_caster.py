@@ -76,6 +76,17 @@ def cannot(verb, name, error):
 def sphere_from_line(line):
     """Return the Sphere a scene line describes, or None when the line is
     not exactly eleven finite numbers."""
+    numbers = sphere_numbers(line)
+    if numbers is None:
+        return None
+    x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = numbers
+    return Sphere(Point(x, y, z), radius, Color(r, g, b),
+                  Finish(ambient, diffuse, specular, roughness))
+
+
+def sphere_numbers(line):
+    """Return the eleven numbers of a scene line as a list of floats, or
+    None when the line is not exactly eleven finite numbers."""
     words = line.split()
     if (len(words) != SPHERE_FIELDS
             or commandline.NUMBERS_LINE.fullmatch(line) is None):
@@ -86,9 +97,7 @@ def sphere_from_line(line):
         return None
     if not all(map(math.isfinite, numbers)):  # 1e400 overflows to inf
         return None
-    x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = numbers
-    return Sphere(Point(x, y, z), radius, Color(r, g, b),
-                  Finish(ambient, diffuse, specular, roughness))
+    return numbers
 
 
 def scene_lines(stream):
@@ -141,16 +150,25 @@ def _start_of(stream):
 
 
 def read_spheres(lines, warn):
-    """Return the spheres of the scene lines, in order, calling warn with a
-    message for each line that is not a sphere (lines count from 1)."""
-    spheres = []
+    """Return the spheres of the scene lines, in order, as a compact
+    render.SphereArray, calling warn with a message for each line that is
+    not a sphere (lines count from 1)."""
+    spheres = render.SphereArray()
     for number, line in enumerate(lines, 1):
-        sphere = None if line is None else sphere_from_line(line)
-        if sphere is None:
+        numbers = None if line is None else sphere_numbers(line)
+        if numbers is None:
             warn('malformed sphere on line %d ... skipping' % number)
         else:
-            spheres.append(sphere)
+            spheres.extend(numbers)
+            if len(spheres) % _ROOM_EVERY == 0:
+                render.check_room(len(spheres), more=True)  # not read on for ever
+    render.check_room(len(spheres))
     return spheres
+
+
+# While a scene is read, whether its plan will fit is asked every this
+# many spheres.
+_ROOM_EVERY = 1 << 16
 
 
 def load_scene(filename, warn):
@@ -159,6 +177,8 @@ def load_scene(filename, warn):
     try:
         with open(filename, 'rb') as scene, render.collector_paused():
             return read_spheres(scene_lines(scene), warn)
+    except render.NoRoom as error:
+        raise RayCasterError('%s: %s' % (shown(filename), error))
     except (OSError, ValueError) as error:  # ValueError: "embedded null byte"
         raise RayCasterError(cannot('read', filename, error))
 
@@ -520,6 +540,9 @@ def run(argv, warn):
         return EXIT_ERROR
     except OSError as error:
         warn('ray_caster: ' + cannot('write', settings.output, error))
+        return EXIT_ERROR
+    except MemoryError:
+        warn('ray_caster: out of memory rendering %s' % shown(settings.filename))
         return EXIT_ERROR
     return EXIT_OK
 

@@ -29,17 +29,88 @@ import contextlib
 import gc
 import os
 import signal
+from array import array
 from collections import namedtuple
-from math import floor, inf, sqrt
+from math import copysign, floor, inf, sqrt
 
-from cast import BACKGROUND, SURFACE_OFFSET, cast_ray, pixel_points
+from cast import BACKGROUND, SURFACE_OFFSET, cast_ray
 from collisions import nearest_root
-from culling import (AWAY_LEAST_B, AWAY_LEAST_C, NO_CONE, LightBuffer,
+from culling import (AWAY_LEAST_B, AWAY_LEAST_C, CULLING_RANGE, NO_CONE, LightBuffer,
                      ScreenBins, light_cone, own_clearance,
-                     within_culling_range)
-from data import Ray, Vector
+                     primary_culling_holds, within_culling_range)
+from data import Color, Finish, Point, Ray, Sphere, Vector
 from image import P3_TEXT, channel_byte, p3_header
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
+
+# ---------------------------------------------------------------- the scene
+
+class SphereArray:
+    """The spheres of a scene kept compact: their eleven numbers each (x y z
+    radius r g b ambient diffuse specular roughness, as a scene line gives
+    them) in one flat array of floats, 88 bytes a sphere. It is a sequence
+    of data.Sphere, each made when asked for, so that cast_ray can take it
+    too."""
+
+    FIELDS = 11
+
+    def __init__(self, spheres=()):
+        self.numbers = array('d')
+        for sphere in spheres:
+            self.append(sphere)
+
+    def append(self, sphere):
+        """Add a data.Sphere."""
+        center, color, finish = sphere.center, sphere.color, sphere.finish
+        self.extend((center.x, center.y, center.z, sphere.radius, color.r,
+                     color.g, color.b, finish.ambient, finish.diffuse,
+                     finish.specular, finish.roughness))
+
+    def extend(self, numbers):
+        """Add a sphere given as its eleven numbers."""
+        self.numbers.extend(numbers)
+
+    def __len__(self):
+        return len(self.numbers) // self.FIELDS
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        if index < 0:
+            index += len(self)
+        if not 0 <= index < len(self):
+            raise IndexError('sphere index out of range')
+        start = index * self.FIELDS
+        x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = (
+            self.numbers[start:start + self.FIELDS])
+        return Sphere(Point(x, y, z), radius, Color(r, g, b),
+                      Finish(ambient, diffuse, specular, roughness))
+
+    def rows(self):
+        """Yield each sphere's eleven numbers as a tuple."""
+        numbers, step = self.numbers, self.FIELDS
+        for start in range(0, len(numbers), step):
+            yield tuple(numbers[start:start + step])
+
+    def __eq__(self, other):
+        if not isinstance(other, (SphereArray, list, tuple)):
+            return NotImplemented
+        return len(self) == len(other) and all(a == b for a, b in zip(self, other))
+
+    __hash__ = None  # equal to lists, which have none
+
+
+def sphere_numbers(sphere_list):
+    """Yield the eleven numbers of each sphere of sphere_list (data.Sphere
+    objects, or a SphereArray) as a tuple."""
+    if isinstance(sphere_list, SphereArray):
+        yield from sphere_list.rows()
+        return
+    for sphere in sphere_list:
+        center, color, finish = sphere.center, sphere.color, sphere.finish
+        yield (center.x, center.y, center.z, sphere.radius, color.r, color.g,
+               color.b, finish.ambient, finish.diffuse, finish.specular,
+               finish.roughness)
+
 
 # ---------------------------------------------------------------- the plan
 #
@@ -56,11 +127,12 @@ Primary = namedtuple('Primary', 'fx fy fz radius_squared c shading')
 # For a lit point: the centre, the ambient term (where each channel's sum
 # starts), the surface colour, the diffuse fraction, the light colour times
 # the specular fraction, 1/roughness (None: no highlight), the sphere's own
-# Shadow and the two bounds of culling.own_clearance.
+# Shadow, the two bounds of culling.own_clearance, and whether its shadow
+# rays may be culled (False: every sphere is tried in full).
 Shading = namedtuple('Shading', 'cx cy cz ambient_red ambient_green '
                      'ambient_blue surface_red surface_green surface_blue '
                      'diffuse specular_red specular_green specular_blue '
-                     'exponent own least_square least_slope')
+                     'exponent own least_square least_slope culled')
 
 # For each shadow ray's test of a sphere: the centre, radius**2 and the
 # sphere's culling.light_cone.
@@ -72,87 +144,147 @@ _FEW_SPHERES = 4
 # Colour products can reach nan (inf * 0) only with factors beyond this.
 _COLOUR_RANGE = 1e100
 
+# Spheres share the floats of this many colourings (colour and finish) at
+# most: a scene of as many colours as spheres would gain nothing by more.
+_SHARED_MOST = 1 << 12
+
 
 class ScenePlan:
     """A scene compiled for the fast renderer: the view, the eye, the light,
     for each sphere a Primary and a Shadow tuple, and the culling
-    structures. With cull=False every ray tries every sphere (to check the
-    culling)."""
+    structures. sphere_list is a sequence of data.Sphere or a SphereArray.
+    With cull=False every ray tries every sphere (to check the culling).
+
+    Culling covers what its bounds cover, sphere by sphere (see culling.py):
+    the screen bins leave a sphere beyond the range in every pixel, the
+    light buffer and cones leave it out of nothing, and a point lit on it
+    tries every sphere in full. An eye or view beyond the range places the
+    hit points too roughly for any bound: then no ray is culled."""
 
     def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
                  sphere_list, color, light, cull=True):
         with collector_paused():  # many objects, no cycles
             self.width, self.height = width, height
-            self.xs, self.ys = pixel_points(min_x, max_x, min_y, max_y, width,
-                                            height)
+            self.xs = _Pixels(min_x, (max_x - min_x) / width, width, 1.0)
+            self.ys = _Pixels(max_y, (max_y - min_y) / height, height, -1.0)
             self.scene = (eye_point, sphere_list, color, light)
             self.eye = (eye_point.x, eye_point.y, eye_point.z)
             self.light = (light.pt.x, light.pt.y, light.pt.z)
             self.light_color = (light.color.r, light.color.g, light.color.b)
-            # A sphere of radius 0 is never hit: it is left out here.
-            kept = [s for s in sphere_list if s.radius * s.radius > 0.0]
-            bounds = [(s.center.x, s.center.y, s.center.z, s.radius)
-                      for s in kept]
-            tame = within_culling_range(
-                (min_x, max_x, min_y, max_y) + self.eye + self.light, bounds,
-                eye_point.z)
-            cull = cull and tame
-            # The shadow test's early out is taken only where its
-            # thresholds are proven (see culling.AWAY_LEAST_B).
-            self.heading_away = ((AWAY_LEAST_B, AWAY_LEAST_C) if tame
-                                 else (inf, inf))
+            eye_in_range = cull and within_culling_range(
+                min_x, max_x, min_y, max_y, *self.eye)
+            light_in_range = eye_in_range and within_culling_range(*self.light)
             # Where a colour could overflow, a pixel that comes out nan is
             # handed to cast_ray.
-            factors = [color.r, color.g, color.b,
-                       light.color.r, light.color.g, light.color.b]
-            for s in kept:
-                factors += (s.color.r, s.color.g, s.color.b, s.finish.ambient,
-                            s.finish.diffuse, s.finish.specular)
-            self.careful = not all(abs(v) <= _COLOUR_RANGE for v in factors)
-            compiled = [_compile_sphere(s, eye_point, color, light, cull, tame)
-                        for s in kept]
-            self.primary = [p for p, _ in compiled]
-            self.shadow = [s for _, s in compiled]
+            self.careful = not within_colour_range(
+                (color.r, color.g, color.b) + self.light_color)
+            self.primary, self.shadow, self.far = [], [], []
+            bounds, in_range, shared = [], [], {}
+            limit = CULLING_RANGE
+            for numbers in sphere_numbers(sphere_list):
+                x, y, z, radius = numbers[:4]
+                if not radius * radius > 0.0:
+                    continue  # a sphere of radius 0 is never hit
+                self.careful = self.careful or not within_colour_range(numbers[4:10])
+                culled = (eye_in_range and -limit <= x <= limit and -limit <= y <= limit
+                          and -limit <= z <= limit and -limit <= radius <= limit)
+                primary, shadow = _compile_sphere(
+                    numbers, eye_point, color, light, culled,
+                    culled and light_in_range, shared)
+                self.primary.append(primary)
+                (self.shadow if culled else self.far).append(shadow)
+                bounds.append((x, y, z, radius))
+                in_range.append(culled)
+            # Points lit on a sphere beyond the range try every sphere.
+            self.every = self.shadow + self.far
             self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
-                                   self.primary, cull)
-            few = len(kept) <= _FEW_SPHERES
-            self.light_buffer = (LightBuffer(self.light, bounds, self.shadow)
-                                 if cull and not few else None)
+                                   self.primary,
+                                   eye_in_range and primary_culling_holds(eye_point.z),
+                                   in_range)
+            near = [b for b, culled in zip(bounds, in_range) if culled]
+            self.light_buffer = (LightBuffer(self.light, near, self.shadow)
+                                 if light_in_range and len(near) > _FEW_SPHERES
+                                 else None)
 
 
-def _compile_sphere(sphere, eye_point, color, light, cull, tame):
-    """Return the Primary and the Shadow tuple of sphere (the light cone
-    only where the plan culls, own_clearance only where it is tame). Each
-    tuple is written out from variables named as its layout's fields."""
-    center, finish, surface = sphere.center, sphere.finish, sphere.color
-    sx, sy, sz = center.x, center.y, center.z
-    radius_squared = sphere.radius * sphere.radius
+def within_colour_range(factors):
+    """Return True when no product of the colour factors can overflow into
+    nan (inf * 0): all of them within _COLOUR_RANGE."""
+    return all(-_COLOUR_RANGE <= factor <= _COLOUR_RANGE for factor in factors)
+
+
+class _Pixels:
+    """The pixel centres' coordinates along one axis, computed when asked
+    for exactly as cast.pixel_points computes them: start + i * step
+    across a row (sign 1), start - i * step down a column (sign -1)."""
+
+    def __init__(self, start, step, count, sign):
+        self.start, self.step, self.count, self.sign = start, step, count, sign
+
+    def __len__(self):
+        return self.count
+
+    def __getitem__(self, index):
+        if index < 0:
+            index += self.count
+        if not 0 <= index < self.count:
+            raise IndexError('pixel index out of range')
+        if self.sign > 0:
+            return self.start + index * self.step
+        return self.start - index * self.step
+
+    def span(self, first, last):
+        """Return the coordinates of pixels first..last-1 as a list."""
+        start, step = self.start, self.step
+        if self.sign > 0:
+            return [start + index * step for index in range(first, last)]
+        return [start - index * step for index in range(first, last)]
+
+
+def _compile_sphere(numbers, eye_point, color, light, culled, coned, shared):
+    """Return the Primary and the Shadow tuple of the sphere of numbers (the
+    light cone only where coned, own_clearance and shadow culling only
+    where culled). Each tuple is written out from variables named as its
+    layout's fields. Spheres of the same colour and finish share the float
+    objects of their shading (shared, a dict, keeps them)."""
+    (x, y, z, radius, surface_r, surface_g, surface_b, ambient, diffuse,
+     specular, roughness) = numbers
+    sx, sy, sz = x, y, z
+    radius_squared = shared.get(radius * radius, radius * radius)
     mx, my, mz, limit, reach = (
-        light_cone((light.pt.x, light.pt.y, light.pt.z), (sx, sy, sz),
-                   sphere.radius) if cull else NO_CONE)
+        light_cone((light.pt.x, light.pt.y, light.pt.z), (sx, sy, sz), radius)
+        if coned else NO_CONE)
     shadow = (sx, sy, sz, radius_squared, mx, my, mz, limit, reach)
 
-    cx, cy, cz = center.x, center.y, center.z
-    ambient_red = surface.r * finish.ambient * color.r
-    ambient_green = surface.g * finish.ambient * color.g
-    ambient_blue = surface.b * finish.ambient * color.b
-    surface_red, surface_green, surface_blue = surface.r, surface.g, surface.b
-    diffuse = finish.diffuse
-    specular_red = light.color.r * finish.specular
-    specular_green = light.color.g * finish.specular
-    specular_blue = light.color.b * finish.specular
-    has_highlight = finish.roughness > 0.0 and finish.specular != 0.0
-    exponent = 1.0 / finish.roughness if has_highlight else None
+    key = numbers[4:]  # the colour and the finish
+    if 0.0 in key:  # -0.0 == 0.0: keep their signs apart
+        key += tuple(copysign(1.0, value) for value in key)
+    colouring = shared.get(key)
+    if colouring is None:
+        has_highlight = roughness > 0.0 and specular != 0.0
+        colouring = (
+            surface_r * ambient * color.r, surface_g * ambient * color.g,
+            surface_b * ambient * color.b, surface_r, surface_g, surface_b,
+            diffuse, light.color.r * specular, light.color.g * specular,
+            light.color.b * specular, 1.0 / roughness if has_highlight else None)
+        if len(shared) < _SHARED_MOST:
+            shared[key] = colouring
+            shared.setdefault(radius_squared, radius_squared)
+    cx, cy, cz = x, y, z
+    (ambient_red, ambient_green, ambient_blue, surface_red, surface_green,
+     surface_blue, diffuse, specular_red, specular_green, specular_blue,
+     exponent) = colouring
     own = shadow
-    least_square, least_slope = own_clearance(sphere) if tame else (inf, inf)
+    least_square, least_slope = (own_clearance(x, y, z, radius) if culled
+                                 else (inf, inf))
     shading = (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
                surface_red, surface_green, surface_blue, diffuse,
                specular_red, specular_green, specular_blue, exponent, own,
-               least_square, least_slope)
+               least_square, least_slope, culled)
 
-    fx = eye_point.x - center.x
-    fy = eye_point.y - center.y
-    fz = eye_point.z - center.z
+    fx = eye_point.x - x
+    fy = eye_point.y - y
+    fz = eye_point.z - z
     c = (fx * fx + fy * fy + fz * fz) - radius_squared
     primary = (fx, fy, fz, radius_squared, c, shading)
     return primary, shadow
@@ -160,10 +292,10 @@ def _compile_sphere(sphere, eye_point, color, light, cull, tame):
 
 # ---------------------------------------------------------------- the rows
 
-def fast_rows(plan, start, stop, encoding):
-    """Return the rows start..stop-1 of the image in encoding (image.P3_TEXT
-    or image.PNG_DATA): the bytes cast.cast_all_rays gives, rendered by the
-    fast path.
+def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
+    """Return the rows start..stop-1 of the image, or of them the columns
+    first..last-1, in encoding (image.P3_TEXT or image.PNG_DATA): the bytes
+    cast.cast_all_rays gives, rendered by the fast path.
 
     This mirrors cast_ray with sphere_intersection_t, nearest_intersection
     and in_shadow written out inline: a function call per pixel or per
@@ -177,20 +309,23 @@ def fast_rows(plan, start, stop, encoding):
     dz_dz = dz * dz
     light_buffer = plan.light_buffer
     every_sphere = (plan.shadow,)
-    away_b, away_c = plan.heading_away
+    far_spheres, all_spheres = plan.far, plan.every
+    away_b, away_c = AWAY_LEAST_B, AWAY_LEAST_C
     careful = plan.careful
     lx, ly, lz = plan.light
     light_red, light_green, light_blue = plan.light_color
     tokens = encoding.tokens
     top, bottom = tokens[255], tokens[0]
     white = encoding.join([tokens[channel_byte(value)] for value in BACKGROUND])
-    dxs = [x - ex for x in plan.xs]
+    last = plan.width if last is None else last
+    dxs = [x - ex for x in plan.xs.span(first, last)]
     dx_dxs = [dx * dx for dx in dxs]
+    row_start = encoding.row_start if first == 0 else None
     out = []
     append = out.append
-    for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop)):
-        if encoding.row_start is not None:
-            append(encoding.row_start)
+    for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop, first, last)):
+        if row_start is not None:
+            append(row_start)
         dy = plan.ys[j] - ey
         dy_dy = dy * dy
         for dx, dx_dx, candidates in zip(dxs, dx_dxs, pixels):
@@ -242,7 +377,7 @@ def fast_rows(plan, start, stop, encoding):
             (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
              surface_red, surface_green, surface_blue, diffuse,
              specular_red, specular_green, specular_blue, exponent, own,
-             least_square, least_slope) = hit
+             least_square, least_slope, culled) = hit
             red, green, blue = ambient_red, ambient_green, ambient_blue
             # sphere_normal_at_point, then p_e
             nx, ny, nz = hx - cx, hy - cy, hz - cz
@@ -271,6 +406,9 @@ def fast_rows(plan, start, stop, encoding):
             # jump is not specialized, and costs several times as much.)
             if not l_dot_n > 0.0:
                 blocked = True
+            elif not culled:  # p_e is beyond what the culling bounds cover
+                blocked = _blocked(all_spheres, pex, pey, pez, ux, uy, uz,
+                                   light_distance)
             else:
                 blocked = False
                 a = None  # L_dir . L_dir, once a test needs it
@@ -317,6 +455,9 @@ def fast_rows(plan, start, stop, encoding):
                             break
                     if blocked:
                         break
+                if far_spheres and not blocked:
+                    blocked = _blocked(far_spheres, pex, pey, pez, ux, uy, uz,
+                                       light_distance)
             if not blocked:
                 red += l_dot_n * light_red * surface_red * diffuse
                 green += l_dot_n * light_green * surface_green * diffuse
@@ -370,6 +511,30 @@ def _specular_highlight(nx, ny, nz, ux, uy, uz, l_dot_n, vx, vy, vz,
     return intensity ** exponent
 
 
+def _blocked(shadows, pex, pey, pez, ux, uy, uz, light_distance):
+    """Return cast.in_shadow for p_e, L_dir = u, the distance to the light
+    and the spheres of the Shadow tuples shadows, every one tested in full
+    (no cone, no early out, no own-sphere clearance): for points and
+    spheres beyond what the culling bounds cover."""
+    a = ux * ux + uy * uy + uz * uz
+    if not a > 0.0:
+        return False  # no direction: in_shadow finds nothing
+    for sx, sy, sz, radius_squared, _, _, _, _, _ in shadows:
+        fx, fy, fz = pex - sx, pey - sy, pez - sz
+        b = fx * ux + fy * uy + fz * uz
+        c = (fx * fx + fy * fy + fz * fz) - radius_squared
+        k = b / a
+        qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
+        discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
+        if discriminant < 0.0:
+            continue
+        t = nearest_root(a, b, c, discriminant)
+        if t is not None and _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
+                                       (pez + uz * t) - pez) < light_distance:
+            return True
+    return False
+
+
 def _cast_ray_pixel(plan, dx, dy, dz):
     """Return what cast_ray gives as (r, g, b) for the primary ray with
     direction (dx, dy, dz)."""
@@ -408,10 +573,13 @@ def cast_chunks(plan, encoding, jobs=None):
     while forked workers render theirs and send them back through pipes.
     A worker that dies, or cannot be started, leaves its blocks to this
     process, which renders them itself: the bytes are the same."""
-    rows_per_chunk = max(1, _CHUNK_PIXELS // max(1, plan.width))
-    chunks = [(start, min(start + rows_per_chunk, plan.height))
-              for start in range(0, plan.height, rows_per_chunk)]
+    chunks = _chunks(plan.width, plan.height)
     jobs = min(available_cores() if jobs is None else jobs, len(chunks))
+    # A worker shares the plan's memory until it touches it (a reference
+    # count is a write): let as many start as could each copy it all.
+    room = memory_available()
+    if room is not None:
+        jobs = min(jobs, 1 + room // max(1, plan_bytes(len(plan.primary))))
     if not hasattr(os, 'fork'):
         jobs = 1
     workers = []
@@ -425,19 +593,32 @@ def cast_chunks(plan, encoding, jobs=None):
                 if worker is None:  # no more processes: render here
                     break
                 workers.append(worker)
-        for number, (start, stop) in enumerate(chunks):
+        for number, chunk in enumerate(chunks):
             turn = number % jobs  # 0: this process; n: workers[n - 1]
             worker = workers[turn - 1] if 0 < turn <= len(workers) else None
             data = worker.receive() if worker else None
             if data is None:
-                data = fast_rows(plan, start, stop, encoding)
-            yield stop, data
+                data = fast_rows(plan, *chunk, encoding=encoding)
+            start, stop, _, last = chunk
+            yield (stop if last == plan.width else start), data
     finally:
         # A second signal must not cut the cleanup short and leave workers
         # running: they are held until every worker is reaped.
         with signals_held():
             for worker in workers:
                 worker.stop()
+
+
+def _chunks(width, height):
+    """Return the blocks an image is rendered in, in order, each of about
+    _CHUNK_PIXELS pixels: (first row, stop row, first column, stop
+    column), whole rows or, where a row is wider, spans of one row."""
+    if width <= _CHUNK_PIXELS:
+        rows = _CHUNK_PIXELS // width
+        return [(start, min(start + rows, height), 0, width)
+                for start in range(0, height, rows)]
+    return [(row, row + 1, first, min(first + _CHUNK_PIXELS, width))
+            for row in range(height) for first in range(0, width, _CHUNK_PIXELS)]
 
 
 def image_text(plan, jobs=None):
@@ -489,8 +670,8 @@ class _Worker:
         status = 1
         try:
             with signals_released(), os.fdopen(write_end, 'wb') as pipe:
-                for start, stop in chunks:
-                    data = fast_rows(plan, start, stop, encoding)
+                for chunk in chunks:
+                    data = fast_rows(plan, *chunk, encoding=encoding)
                     kind = b's' if isinstance(data, str) else b'b'
                     if kind == b's':
                         data = data.encode('ascii')
@@ -528,6 +709,68 @@ class _Worker:
             with contextlib.suppress(ChildProcessError):
                 os.waitpid(self.pid, 0)
             self.pid = None
+
+
+# ---------------------------------------------------------------- memory
+
+# The most a sphere takes while its plan is built and rendered, measured as
+# ray_caster.py's peak resident memory less its start: 1.3 KB for 10**6
+# small random spheres of as many colours, 2.4 KB for 12 copies of
+# bunny_large.in on one another (the light buffer's cells), 1.5 KB for the
+# bunny itself. The scene's numbers add 88 bytes; the image, a block of
+# _CHUNK_PIXELS pixels at a time, a few MB whatever its size.
+PEAK_PER_SPHERE = 2600
+_BASE_BYTES = 40 << 20
+
+
+def plan_bytes(spheres):
+    """Return the bytes a plan of this many spheres may take at most."""
+    return _BASE_BYTES + spheres * PEAK_PER_SPHERE
+
+
+class NoRoom(MemoryError):
+    """A scene too large for the memory this process may have."""
+
+
+def check_room(spheres, more=False):
+    """Raise NoRoom, with a one-line message, when a plan of this many
+    spheres (more=True: and more to come) would not fit in the memory
+    available (when the system says how much that is)."""
+    room = memory_available()
+    if room is not None and plan_bytes(spheres) > room:
+        raise NoRoom('%s spheres%s need about %s of memory to render, and %s '
+                     'are available' % (format(spheres, ','),
+                                        ' and more' if more else '',
+                                        _gigabytes(plan_bytes(spheres)),
+                                        _gigabytes(room)))
+
+
+def _gigabytes(count):
+    """Return a count of bytes as '1.5 GB' (or MB below a gigabyte)."""
+    if count >= 1 << 30:
+        return '%.1f GB' % (count / (1 << 30))
+    return '%d MB' % (count >> 20)
+
+
+def memory_available():
+    """Return how many more bytes this process may take, as the system
+    tells: the memory available to new work (Linux's MemAvailable), or less
+    where an address-space limit (ulimit -v) leaves less; None when the
+    system says neither."""
+    room = None
+    with contextlib.suppress(OSError, ValueError):
+        with open('/proc/meminfo') as meminfo:
+            for line in meminfo:
+                if line.startswith('MemAvailable:'):
+                    room = int(line.split()[1]) * 1024
+    with contextlib.suppress(ImportError, OSError, ValueError):
+        import resource
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if limit != resource.RLIM_INFINITY:
+            with open('/proc/self/statm') as statm:
+                used = int(statm.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
+            room = limit - used if room is None else min(room, limit - used)
+    return None if room is None else max(0, room)
 
 
 def available_cores():
@@ -591,7 +834,7 @@ def signals_released():
         signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
 
-# ---------------------------------------------------------------- memory
+# ---------------------------------------------------------------- objects
 
 @contextlib.contextmanager
 def collector_paused():

@@ -17,6 +17,7 @@ import errno
 import gc
 import inspect
 import io
+import json
 import math
 import os
 import random
@@ -109,34 +110,27 @@ class TestCulling(unittest.TestCase):
                                                     radius), culling.NO_CONE)
 
     def test_within_culling_range(self):
-        # Each row: view and light numbers, a sphere, the eye's z, and
-        # whether culling is proven there (1e75 and 1/1e75 the bounds).
-        sphere = (1.0, 2.0, 3.0, 4.0)
-        rows = [((-10.0, 10.0), sphere, -14.0, True),
-                ((-1e75, 1e75), sphere, -14.0, True),
-                ((-1e76, 10.0), sphere, -14.0, False),
-                ((-10.0, 10.0), (1.0, 2.0, 3.0, 2e75), -14.0, False),
-                ((-10.0, 10.0), (1.0, -2e75, 3.0, 4.0), -14.0, False),
-                ((-10.0, 10.0), sphere, 2e-75, True),
-                ((-10.0, 10.0), sphere, 1e-76, False),
-                ((-10.0, 10.0), sphere, 0.0, False)]
-        for numbers, bounds, eye_z, expected in rows:
-            with self.subTest(numbers=numbers, bounds=bounds, eye_z=eye_z):
-                self.assertIs(culling.within_culling_range(numbers, [bounds], eye_z),
-                              expected)
+        # Each row: numbers, and whether culling is proven for them (1e75
+        # the bound); and eyes' z, and whether the screen bins hold there.
+        for numbers, expected in [((-10.0, 10.0, 4.0), True), ((-1e75, 1e75), True),
+                                  ((-1e76, 10.0), False), ((1.0, 2e75), False)]:
+            with self.subTest(numbers=numbers):
+                self.assertIs(culling.within_culling_range(*numbers), expected)
+        for eye_z, expected in [(-14.0, True), (2e-75, True), (-2e-75, True),
+                                (1e-76, False), (0.0, True), (-0.0, True)]:
+            with self.subTest(eye_z=eye_z):
+                self.assertIs(culling.primary_culling_holds(eye_z), expected)
 
     def test_own_clearance_bounds(self):
         # A unit sphere at the origin: least_square is (1 - 0.005)**2 made a
         # little larger, least_slope 2e-14 + 5 * 2**-53 * (0 + 1) / 0.01.
-        least_square, least_slope = culling.own_clearance(plain_sphere(0.0, 0.0, 0.0, 1.0))
+        least_square, least_slope = culling.own_clearance(0.0, 0.0, 0.0, 1.0)
         self.assertAlmostEqual(least_square, 0.995 ** 2, places=10)
         self.assertGreater(least_square, 0.995 ** 2)
         self.assertAlmostEqual(least_slope, 2e-14 + 5 * 2.0 ** -53 / 0.01, places=20)
         # Beyond 1e9 nothing is claimed.
-        self.assertEqual(culling.own_clearance(plain_sphere(2e9, 0.0, 0.0, 1.0)),
-                         (math.inf, math.inf))
-        self.assertEqual(culling.own_clearance(plain_sphere(0.0, 0.0, 0.0, 2e9)),
-                         (math.inf, math.inf))
+        self.assertEqual(culling.own_clearance(2e9, 0.0, 0.0, 1.0), (math.inf, math.inf))
+        self.assertEqual(culling.own_clearance(0.0, 0.0, 0.0, 2e9), (math.inf, math.inf))
 
     def test_culling_never_drops_a_sphere_that_is_hit(self):
         # Random spheres and rays: every sphere the intersection test hits
@@ -284,12 +278,12 @@ class TestRender(unittest.TestCase):
         own = tuple(own)
         shading = tuple(shading._replace(own=own))
         primary = tuple(primary._replace(shading=shading))
-        plan.primary, plan.shadow = [primary], [own]
+        plan.primary, plan.shadow, plan.every = [primary], [own], [own]
         plan.bins = culling.ScreenBins(plan.eye, plan.xs, plan.ys,
                                        [(sphere.center.x, sphere.center.y,
                                          sphere.center.z, sphere.radius)],
                                        plan.primary)
-        render.fast_rows(plan, 0, 1, image.P3_TEXT)
+        render.fast_rows(plan, 0, 1)
         return bool(counter)
 
     def test_own_clearance_holds_where_it_is_used(self):
@@ -309,7 +303,8 @@ class TestRender(unittest.TestCase):
                              for _ in range(3)))
             sphere = plain_sphere(center.x, center.y, center.z,
                                   10 ** rng.uniform(-4, 9))
-            least_slope = culling.own_clearance(sphere)[1]
+            least_slope = culling.own_clearance(center.x, center.y, center.z,
+                                                sphere.radius)[1]
             radius = sphere.radius
             away = random_unit(rng)
             distance = (radius * (1 + 10 ** rng.uniform(-6, 4)) if rng.random() < 0.5
@@ -357,6 +352,52 @@ class TestRender(unittest.TestCase):
         self.assertGreater(left_out, case_count(700))
         self.assertGreater(near_horizon, case_count(100))
         self.assertGreater(tested, case_count(100))
+
+    def test_one_far_sphere_costs_one_sphere(self):
+        # A sphere at 1e76, beyond the range where culling is proven, used
+        # to turn culling off for the whole scene (the estimate said 14
+        # minutes for the bunny). Now it alone is in every pixel and tried
+        # by every shadow ray; the rest are culled as before, and the image
+        # is the teaching path's.
+        spheres = list(ray_caster.load_scene(sample('bunny_small.in'), self.fail))
+        far = plain_sphere(1e76, 0.0, 0.0, 1.0)
+        scene = (-10.0, 10.0, -7.5, 7.5, 24, 18, Point(0.0, 0.0, -14.0),
+                 spheres + [far], Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+        plan = render.ScenePlan(*scene)
+        self.assertEqual(len(plan.far), 1)
+        self.assertEqual(len(plan.shadow), len(spheres))
+        self.assertIsNotNone(plan.light_buffer)
+        boxes = plan.bins.boxes
+        everywhere = [box for box in boxes if box[1:] == (0, 23, 0, 17)]
+        self.assertEqual([box[0] for box in everywhere], [len(spheres)])
+        self.assertLess(len(boxes), len(spheres))  # spheres out of sight: no box
+        self.assertEqual(render.image_text(plan), teaching_image(*scene))
+
+    def test_an_eye_on_the_view_plane_still_culls(self):
+        # -eye 0 0 0: every primary ray lies in the plane z = 0, so only the
+        # spheres that cross it can be hit (the rest were tried by every
+        # ray); the image is the teaching path's.
+        spheres = ray_caster.load_scene(sample('bunny_small.in'), self.fail)
+        scene = (-10.0, 10.0, -7.5, 7.5, 16, 12, Point(0.0, 0.0, 0.0), spheres,
+                 Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+        plan = render.ScenePlan(*scene)
+        crossing = [s for s in spheres if abs(s.center.z) <= s.radius]
+        self.assertEqual(len(plan.bins.boxes), len(crossing))
+        self.assertLess(len(crossing), len(spheres) // 2)
+        self.assertEqual(render.image_text(plan), teaching_image(*scene))
+
+    def test_rows_wider_than_a_block_render_in_spans(self):
+        # 5,000 columns: each row is rendered in two spans of columns,
+        # which together give the teaching path's bytes; and every span
+        # count the same.
+        spheres = self.random_scene(random.Random(13), 8)
+        scene = (-10.0, 10.0, -7.5, 7.5, 5000, 3, Point(0.0, 0.0, -14.0), spheres,
+                 Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+        self.assertEqual(render._chunks(5000, 3)[:2], [(0, 1, 0, 4096), (0, 1, 4096, 5000)])
+        expected = teaching_image(*scene)
+        for jobs in (1, 2):
+            with self.subTest(jobs=jobs):
+                self.assertEqual(fast_image(*scene, jobs=jobs), expected)
 
     def test_culling_moves_no_pixel(self):
         # The plan with its bins and light buffer against the same plan
@@ -1445,6 +1486,62 @@ class TestFaults(unittest.TestCase):
             _, errors = process.communicate(timeout=60)
             self.assertEqual((process.returncode, errors), (0, b''))
         self.assertEqual((os.stat(path).st_ino, read_bytes(path)), (inode, expected))
+
+    # Memory that grows with the input only where it must.
+
+    def test_wide_and_tall_views_render_in_bounded_memory(self):
+        # 1 x 500,000 and 500,000 x 1 pixels: the image goes out a block of
+        # about 4,096 pixels at a time and the pixel coordinates are made
+        # when needed (they were lists of the whole width or height: about
+        # 130 bytes a pixel).
+        for width, height in ((1, 500000), (500000, 1)):
+            with self.subTest(width=width, height=height):
+                directory = self.scene_directory()
+                code, _, errors, peak = Measured(
+                    directory, ['scene.in', '-view', '-10', '10', '-7.5', '7.5',
+                                str(width), str(height)]).finish()
+                self.assertEqual((code, errors), (0, b''))
+                self.assertLess(peak, 40)
+                written = read_bytes(os.path.join(directory, 'image.ppm'))
+                self.assertTrue(written.startswith(b'P3\n%d %d\n255\n' % (width, height)))
+                self.assertEqual(written.count(b'\n'), 3 + 3 * 500000)
+
+    def test_a_scene_too_large_for_the_memory_is_refused(self):
+        # Under a limit of 250 MB of address space, 140,000 spheres (which
+        # need about 2.6 KB each to render) are refused with one line, at
+        # the latest once 131,072 of them are read; the image stays.
+        directory = self.scene_directory()
+        rng = random.Random(9)
+        with open(os.path.join(directory, 'scene.in'), 'w') as scene:
+            for _ in range(140000):
+                scene.write('%.4f %.4f %.4f 0.01 1 1 1 0.2 0.4 0.5 0.05\n'
+                            % (rng.uniform(-9, 9), rng.uniform(-7, 7), rng.uniform(0, 9)))
+
+        def limited():
+            import resource
+            resource.setrlimit(resource.RLIMIT_AS, (250 << 20, 250 << 20))
+
+        process = self.program(directory, 'scene.in', '-view', '-10', '10', '-7.5',
+                               '7.5', '16', '12', preexec_fn=limited)
+        _, errors = process.communicate(timeout=120)
+        self.assertEqual(process.returncode, 1)
+        self.assertRegex(errors.decode(), r'^ray_caster: scene.in: (65,536|131,072) spheres '
+                                          r'and more need about \d+ MB of memory to render, '
+                                          r'and \d+ MB are available\n$')
+        self.assertEqual(read_bytes(os.path.join(directory, 'image.ppm')), self.PREVIOUS)
+        self.assertEqual(temporaries(directory), [])
+
+    def test_running_out_of_memory_is_one_line(self):
+        # Where the system refuses memory that it said was there.
+        def refused(*args, **options):
+            raise MemoryError()
+
+        directory = self.scene_directory()
+        with unittest.mock.patch.object(render, 'ScenePlan', refused):
+            code, errors = main_in(directory, ['scene.in'])
+        self.assertEqual((code, errors), (1, 'ray_caster: out of memory rendering scene.in\n'))
+        self.assertEqual(read_bytes(os.path.join(directory, 'image.ppm')), self.PREVIOUS)
+        self.assertEqual(temporaries(directory), [])
 
     # --compare on hostile files.
 
