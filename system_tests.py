@@ -1627,6 +1627,119 @@ class TestFaults(unittest.TestCase):
         self.assertEqual((code, output, errors), (143, b'', b'terminated\n'))
         self.assertLess(peak, 60)
 
+    # Fuzzing: faults at random moments, hostile images.
+
+    def test_fuzz_signals_and_dying_workers(self):
+        # Seeded cases: a render of random size with 1 to 4 processes, and
+        # at a random moment of it, one of: Ctrl-C to the group, SIGTERM to
+        # the parent, a hang-up to the group, SIGKILL or SIGTERM to a
+        # worker, nothing. The moment is a random share of the image
+        # written, seen in the temporary file's size, so that it falls
+        # within the render however fast the machine is. Each case ends
+        # with its exit code and at most its one line, no traceback, the
+        # previous image or the whole new one (exactly the image, where
+        # only workers died), no temporary file, no process left, and
+        # under 100 MB at its peak.
+        rng = random.Random(77)
+        endings = {'SIGINT': (130, b'interrupted\n'), 'SIGTERM': (143, b'terminated\n'),
+                   'SIGHUP': (129, b'hung up\n')}
+        stopped = 0
+        for case in range(case_count(10)):
+            event = rng.choice(['SIGINT', 'SIGTERM', 'SIGHUP', 'kill worker',
+                                'term worker', 'nothing'])
+            jobs = rng.randrange(2, 5) if 'worker' in event else rng.randrange(1, 5)
+            width, height = rng.choice([(160, 960), (320, 480), (640, 240)])
+            share = rng.uniform(0.0, 0.8)
+            argv = ['scene.in', '-view', '-10', '10', '-7.5', '7.5', str(width),
+                    str(height), '-j', str(jobs)]
+            with self.subTest(case=case, event=event, jobs=jobs, share=share):
+                directory = self.scene_directory('bunny_small.in')
+                program = Measured(directory, argv)
+                # Two bytes a channel at the least ("0\n").
+                written_enough = share * 6 * width * height
+                while program.wrapper.poll() is None:
+                    sizes = [os.path.getsize(os.path.join(directory, name))
+                             for name in temporaries(directory)
+                             if os.path.exists(os.path.join(directory, name))]
+                    if sizes and sizes[0] >= written_enough:
+                        break
+                    time.sleep(0.001)
+                workers = children(program.pid)
+                with contextlib.suppress(ProcessLookupError):
+                    if event in endings:
+                        signum = getattr(signal, event)
+                        (os.kill if event == 'SIGTERM' else os.killpg)(program.pid, signum)
+                    elif 'worker' in event and workers:
+                        os.kill(rng.choice(workers),
+                                signal.SIGKILL if event == 'kill worker' else signal.SIGTERM)
+                code, _, errors, peak = program.finish()
+                self.assertNotIn(b'Traceback', errors)
+                self.assertLess(peak, 100)
+                self.assertEqual(processes_naming(directory), [])
+                self.assertEqual(temporaries(directory), [])
+                written = read_bytes(os.path.join(directory, 'image.ppm'))
+                if event in endings and code != 0:
+                    stopped += 1
+                    self.assertEqual((code, errors), endings[event])
+                    self.assertEqual(written, self.PREVIOUS)
+                    continue
+                self.assertEqual((code, errors), (0, b''))
+                scene = ray_caster.load_scene(os.path.join(directory, 'scene.in'), self.fail)
+                self.assertEqual(written.decode(), fast_image(
+                    -10.0, 10.0, -7.5, 7.5, width, height, Point(0.0, 0.0, -14.0), scene,
+                    Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT, jobs=1))
+        self.assertGreater(stopped, 0)
+
+    def test_fuzz_compare_on_hostile_images(self):
+        # Seeded mutations of a P3 and a P6 image (bytes inserted, cut or
+        # changed, headers rewritten, the file cut short), compared with
+        # the image and with each other in one process of its own: every
+        # case exits 0, 1 or 2, says at most one line on standard error and
+        # no traceback, and the whole run stays under 60 MB.
+        rng = random.Random(101)
+        directory = tempfile.mkdtemp()
+        self.addCleanup(shutil.rmtree, directory, True)
+        course = read_bytes(sample('casting_test', 'part5_small.ppm'))
+        p6 = b'P6\n20 20\n255\n' + ppm_values(sample('casting_test', 'part5_small.ppm'))[2]
+        headers = [b'P3\n20 20\n255\n', b'P6 20 20 255 ', b'P3 2000000000 2 255 ',
+                   b'P3 20 20 65535 ', b'P3 20 20 0 ', b'P3 -20 20 255 ', b'P7 ',
+                   b'P3 20 20 # x\n255 ', b'P6 20 20 255\n']
+        names = []
+        for number in range(case_count(60)):
+            data = bytearray(rng.choice([course, p6]))
+            for _ in range(rng.randrange(1, 4)):
+                kind, at = rng.randrange(5), rng.randrange(len(data) + 1)
+                if kind == 0:
+                    data[at:at] = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 9)))
+                elif kind == 1:
+                    del data[at:at + rng.randrange(1, 50)]
+                elif kind == 2 and at < len(data):
+                    data[at] = rng.choice(b'0123456789 -#\n\x00')
+                elif kind == 3:
+                    data = bytearray(rng.choice(headers)) + data[16:]
+                else:
+                    data = data[:at]
+            names.append('case%d.ppm' % number)
+            with open(os.path.join(directory, names[-1]), 'wb') as out:
+                out.write(data)
+        with open(os.path.join(directory, 'course.ppm'), 'wb') as out:
+            out.write(course)
+        pairs = [(name, 'course.ppm') for name in names] + list(zip(names, names[1:]))
+        code, output, errors, peak = Measured(
+            directory, [json.dumps(pairs)], script='system_tests.py').finish()
+        self.assertEqual((code, errors), (0, b''))
+        results = json.loads(output)
+        self.assertEqual(len(results), len(pairs))
+        for (first, second), (returned, said) in zip(pairs, results):
+            with self.subTest(first=first, second=second):
+                self.assertIn(returned, (0, 1, 2))
+                self.assertNotIn('Traceback', said)
+                self.assertLessEqual(said.count('\n'), 1)
+                self.assertEqual(returned == 2, said.count('\n') == 1)
+        self.assertLess(peak, 60)
+        self.assertTrue(any(returned == 2 for returned, _ in results))
+        self.assertTrue(any(returned != 2 for returned, _ in results))
+
     # Output files of every kind.
 
     def test_a_write_protected_output_is_refused(self):
@@ -1917,5 +2030,20 @@ class TestSystem(unittest.TestCase):
                                     sample('bunny_small.in'))
 
 
+def compare_pairs(pairs):
+    """Run ray_caster --compare on each pair of file names in this directory
+    and print, as JSON, each one's exit code and standard error (for
+    test_fuzz_compare_on_hostile_images, in a process of its own)."""
+    results = []
+    for first, second in pairs:
+        with contextlib.redirect_stdout(io.StringIO()):
+            code, errors = run_main(['--compare', first, second])
+        results.append((code, errors))
+    print(json.dumps(results))
+
+
 if __name__ == '__main__':
-    unittest.main()
+    if len(sys.argv) == 2 and sys.argv[1].startswith('[['):
+        compare_pairs(json.loads(sys.argv[1]))
+    else:
+        unittest.main()
