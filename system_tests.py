@@ -28,6 +28,7 @@ import sys
 import tempfile
 import threading
 import time
+import tracemalloc
 import unittest
 import unittest.mock
 
@@ -1530,6 +1531,28 @@ class TestFaults(unittest.TestCase):
                                           r'and \d+ MB are available\n$')
         self.assertEqual(read_bytes(os.path.join(directory, 'image.ppm')), self.PREVIOUS)
         self.assertEqual(temporaries(directory), [])
+
+    def test_memory_per_sphere(self):
+        # 5,000 small spheres of as many colours: the scene as read and
+        # its plan take 1.35 KB a sphere (tracemalloc), 1.67 at the build's
+        # peak; they took 1.57 and 1.98 while the scene was kept as
+        # data.Sphere objects (0.5 KB each).
+        rng = random.Random(21)
+        lines = ['%.5f %.5f %.5f 0.03 %.3f %.3f %.3f 0.2 0.4 0.5 0.05'
+                 % (rng.uniform(-10, 10), rng.uniform(-7.5, 7.5), rng.uniform(0, 20),
+                    rng.random(), rng.random(), rng.random()) for _ in range(5000)]
+        gc.collect()
+        tracemalloc.start()
+        try:
+            spheres = ray_caster.read_spheres(lines, self.fail)
+            plan = render.ScenePlan(-10.0, 10.0, -7.5, 7.5, 64, 48, Point(0.0, 0.0, -14.0),
+                                    spheres, Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+            kept, peak = tracemalloc.get_traced_memory()
+        finally:
+            tracemalloc.stop()
+        self.assertEqual(len(plan.primary), 5000)
+        self.assertLess(kept / 5000, 1450)
+        self.assertLess(peak / 5000, 1800)
 
     def test_running_out_of_memory_is_one_line(self):
         # Where the system refuses memory that it said was there.
