@@ -118,11 +118,14 @@ Lines of the scene file that are not eleven numbers are reported and skipped.
                         differ, largest channel difference; -o writes a
                         picture of where they differ
 
-Exit codes: 0 image written (or, with --compare, the images are the same);
-1 error, nothing written (or the images differ); 2 usage (no scene file, a
-view over %s pixels, or a --compare that cannot read its images);
-130 interrupted (Ctrl-C), 143 terminated (SIGTERM). An image.ppm that was
-there before a run that did not finish is left as it was.''' % format(MAX_PIXELS, ',')
+Exit codes: 0 image written (with --compare: the images are the same);
+1 error, the previous image kept (with --compare: the images differ);
+2 usage: no scene file, a view over %s pixels, --compare not
+first (with --compare: the images cannot be compared, or the result not
+written);
+129 hung up (SIGHUP), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+An image.ppm that was there before a run that did not finish is left as
+it was.''' % format(MAX_PIXELS, ',')
 
 
 class UsageError(ValueError):

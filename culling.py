@@ -168,9 +168,10 @@ def light_cone(light, center, radius):
 
 def own_clearance(x, y, z, radius):
     """Return (least_square, least_slope) for the sphere of centre (x, y,
-    z) and radius: where a point hit on it has |hit - centre|**2, as the fast path computes it, of at least
-    least_square, and L_dir . N of at least least_slope, the shadow ray
-    from p_e starts outside the sphere heading away from it. As computed,
+    z) and radius: where a point hit on it has |hit - centre|**2, as the
+    fast path computes it, of at least least_square, and L_dir . N of at
+    least least_slope, the shadow ray from p_e starts outside the sphere
+    heading away from it. As computed,
     f . L_dir > AWAY_LEAST_B and f . f - radius**2 > AWAY_LEAST_C (f = p_e -
     centre), so in_shadow's test of the point's own sphere finds no hit
     and need not be made. (inf, inf): never (a centre or radius beyond

@@ -42,6 +42,7 @@ from data import Color, Finish, Point, Ray, Sphere, Vector
 from image import P3_TEXT, channel_byte, p3_header
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
+
 # ---------------------------------------------------------------- the scene
 
 class SphereArray:

@@ -1007,8 +1007,8 @@ class TestRobustness(unittest.TestCase):
         # A second signal in the middle of the cleanup: still one line, no
         # traceback, the old image and no process left. (The exit code is
         # 130, or the SIGTERM's own if it lands after main has returned.)
-        code, errors, names, kept, left = interrupted_render(signal.SIGINT, group=True,
-                                                         then=signal.SIGTERM)
+        code, errors, names, kept, left = interrupted_render(
+            signal.SIGINT, group=True, then=signal.SIGTERM)
         self.assertIn(code, (130, 143, -signal.SIGTERM))
         self.assertIn(errors, (b'interrupted\n', b'terminated\n'))
         self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
@@ -1933,7 +1933,8 @@ class TestUserInterface(unittest.TestCase):
                 self.assertIn('[-o FILE] [-j N] [-q]', text.splitlines()[0])
                 for word in ('-eye', '-view', '-light', '-ambient', '-o', '-j', '-q',
                              '--compare', '(0 0 -14)', '(-10 10 -7.5 7.5 512 384)',
-                             '(-100 100 -100 1.5 1.5 1.5)', '(1 1 1)', '130', '143'):
+                             '(-100 100 -100 1.5 1.5 1.5)', '(1 1 1)', '129', '130',
+                             '143'):
                     self.assertIn(word, text)
 
     # RAY_CASTER_PROGRESS_AFTER=0 shows the progress line from the first
