@@ -807,28 +807,27 @@ def set_signal_handlers(handlers):
     return previous
 
 
-@contextlib.contextmanager
 def signals_held():
-    """Hold back the ENDING_SIGNALS for the block, where the system can:
+    """Hold back the ENDING_SIGNALS for a with block, where the system can:
     one that arrives meanwhile is delivered when the block ends."""
-    if not hasattr(signal, 'pthread_sigmask'):
-        yield
-        return
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, ENDING_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+    return _signal_mask(getattr(signal, 'SIG_BLOCK', None))
+
+
+def signals_released():
+    """Let the ENDING_SIGNALS through for a with block (in a worker forked
+    while its parent held them)."""
+    return _signal_mask(getattr(signal, 'SIG_UNBLOCK', None))
 
 
 @contextlib.contextmanager
-def signals_released():
-    """Let the ENDING_SIGNALS through for the block (in a worker forked
-    while its parent held them)."""
-    if not hasattr(signal, 'pthread_sigmask'):
+def _signal_mask(how):
+    """Change this thread's mask of the ENDING_SIGNALS by how (SIG_BLOCK or
+    SIG_UNBLOCK) for the block, and put it back after; nothing where the
+    system has no masks."""
+    if how is None or not hasattr(signal, 'pthread_sigmask'):
         yield
         return
-    previous = signal.pthread_sigmask(signal.SIG_UNBLOCK, ENDING_SIGNALS)
+    previous = signal.pthread_sigmask(how, ENDING_SIGNALS)
     try:
         yield
     finally:

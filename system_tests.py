@@ -988,20 +988,14 @@ class TestRobustness(unittest.TestCase):
                                  'is over the limit of 100,000,000 pixels\n')
         self.assertEqual(files, {'image.ppm': self.PREVIOUS})
 
-    def test_ctrl_c_while_workers_run(self):
-        # A terminal sends SIGINT to the whole process group.
-        code, errors, names, kept, left = interrupted_render(signal.SIGINT, group=True)
-        self.assertEqual((code, errors), (130, b'interrupted\n'))
-        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
-        self.assertEqual(kept, self.PREVIOUS)
-        self.assertEqual(left, [])
-
-    def test_sigterm_while_workers_run(self):
-        code, errors, names, kept, left = interrupted_render(signal.SIGTERM, group=False)
-        self.assertEqual((code, errors), (143, b'terminated\n'))
-        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
-        self.assertEqual(kept, self.PREVIOUS)
-        self.assertEqual(left, [])
+    def test_signals_while_workers_run(self):
+        for signum, group, expected_code, line in ENDINGS:
+            with self.subTest(signum=signum):
+                code, errors, names, kept, left = interrupted_render(signum, group)
+                self.assertEqual((code, errors), (expected_code, line))
+                self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
+                self.assertEqual(kept, self.PREVIOUS)
+                self.assertEqual(left, [])
 
     def test_ctrl_c_then_sigterm_during_the_cleanup(self):
         # A second signal in the middle of the cleanup: still one line, no
@@ -1097,6 +1091,14 @@ class TestRobustness(unittest.TestCase):
                 self.assertEqual(len(numbers), width * height * 3, argv)
                 self.assertTrue(all(0 <= n <= 255 for n in numbers), argv)
                 self.assertEqual(sorted(os.listdir('.')), ['image.ppm', 'scene.in'])
+
+
+# The signals that end a run: each with whether it goes to the whole
+# process group (as a terminal sends Ctrl-C and the hang-up), and the exit
+# code and the line the program ends with.
+ENDINGS = [(signal.SIGINT, True, 130, b'interrupted\n'),
+           (signal.SIGTERM, False, 143, b'terminated\n'),
+           (signal.SIGHUP, True, 129, b'hung up\n')]
 
 
 def interrupted_render(signum, group, then=None):
@@ -1369,26 +1371,15 @@ class TestFaults(unittest.TestCase):
         return process.returncode, errors, directory
 
     def test_signals_while_the_workers_start(self):
-        # Each row: the signal, whether to the whole group (as a terminal
-        # sends it), and the exit code and line it ends with. The render
-        # takes many seconds, so it cannot have finished.
-        rows = [(signal.SIGTERM, False, 143, b'terminated\n'),
-                (signal.SIGINT, True, 130, b'interrupted\n'),
-                (signal.SIGHUP, True, 129, b'hung up\n')]
-        for signum, group, code, line in rows:
+        # Each of the ENDINGS; the render takes many seconds, so it cannot
+        # have finished.
+        for signum, group, code, line in ENDINGS:
             with self.subTest(signum=signum):
                 returned, errors, directory = self.signal_while_forking(signum, group)
                 self.assertEqual((returned, errors), (code, line))
                 self.assertEqual(read_bytes(os.path.join(directory, 'image.ppm')),
                                  self.PREVIOUS)
                 self.assertEqual(temporaries(directory), [])
-
-    def test_sighup_while_rendering_is_handled_as_ctrl_c(self):
-        code, errors, names, kept, left = interrupted_render(signal.SIGHUP, group=True)
-        self.assertEqual((code, errors), (129, b'hung up\n'))
-        self.assertEqual(sorted(names), ['bunny.in', 'image.ppm'])
-        self.assertEqual(kept, self.PREVIOUS)
-        self.assertEqual(left, [])
 
     def test_an_ignored_signal_stays_ignored(self):
         # Under nohup (SIGHUP ignored) a hang-up changes nothing.
@@ -1664,8 +1655,7 @@ class TestFaults(unittest.TestCase):
         # only workers died), no temporary file, no process left, and
         # under 100 MB at its peak.
         rng = random.Random(77)
-        endings = {'SIGINT': (130, b'interrupted\n'), 'SIGTERM': (143, b'terminated\n'),
-                   'SIGHUP': (129, b'hung up\n')}
+        endings = {signum.name: (code, line) for signum, _, code, line in ENDINGS}
         stopped = 0
         for case in range(case_count(10)):
             event = rng.choice(['SIGINT', 'SIGTERM', 'SIGHUP', 'kill worker',
