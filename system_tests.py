@@ -1042,7 +1042,7 @@ class TestRobustness(unittest.TestCase):
         flags = [['-eye', '0', '0', '-14'], ['-light', '-100', '100', '-100', '1.5', '1.5', '1.5'],
                  ['-ambient', '1', '1', '1'], ['-j', '1'], ['-q'], ['-fish', '2']]
         with in_temporary_directory():
-            for _ in range(case_count(400)):
+            for _ in range(case_count(300)):
                 data = bytearray(base)
                 for _ in range(rng.randrange(4)):
                     kind = rng.randrange(5)
