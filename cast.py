@@ -17,7 +17,9 @@ eye to p_e. Colours are floats; they become 0..255 only in the image writer.
 
 import sys
 
-from collisions import find_intersection_points, sphere_normal_at_point
+from collisions import (find_intersection_points, on_surface,
+                        sphere_intersection_point, sphere_normal_at_point,
+                        way_enters)
 from data import Color, Point, Ray
 from image import p3_header, row_text
 from utility import like, product
@@ -52,7 +54,7 @@ def cast_ray(ray, sphere_list, color, light, point):
     b = product(sphere.color.b, finish.ambient, color.b)
     l_dir = normalize_vector(vector_from_to(p_e, light.pt))
     l_dot_n = dot_vector(normal, l_dir)
-    if l_dot_n > 0.0 and not in_shadow(p_e, l_dir, light.pt, sphere_list):
+    if l_dot_n > 0.0 and not in_shadow(p_e, l_dir, light.pt, sphere_list, sphere):
         r += product(l_dot_n, light.color.r, sphere.color.r, finish.diffuse)
         g += product(l_dot_n, light.color.g, sphere.color.g, finish.diffuse)
         b += product(l_dot_n, light.color.b, sphere.color.b, finish.diffuse)
@@ -76,13 +78,30 @@ def nearest_intersection(intersections, origin):
     return nearest
 
 
-def in_shadow(p_e, l_dir, light_point, sphere_list):
-    """Return True when a sphere lies on the way from p_e to light_point."""
+def in_shadow(p_e, l_dir, light_point, sphere_list, own=None):
+    """Return True when a sphere of sphere_list other than own (the sphere
+    p_e lies on) is on the way from p_e to light_point, along l_dir.
+
+    own is never tested: the assignment asks for "another sphere", and a
+    ray that leaves own's surface outward, as every shadow ray does, cannot
+    meet own again (as rounding might have it do)."""
     light_distance = length_vector(vector_from_to(p_e, light_point))
-    for _, point in find_intersection_points(sphere_list, Ray(p_e, l_dir)):
-        if length_vector(vector_from_to(p_e, point)) < light_distance:
-            return True
-    return False
+    return any(blocks(sphere, p_e, l_dir, light_point, light_distance)
+               for sphere in sphere_list if sphere is not own)
+
+
+def blocks(sphere, p_e, l_dir, light_point, light_distance):
+    """Return True when the ray from p_e along l_dir meets sphere closer than
+    the light, light_distance away (the assignment's test is strict).
+
+    Where the light lies exactly on the sphere's surface, meeting it at the
+    light is a tie, decided exactly instead of by rounding: no shadow. The
+    sphere then blocks only where the way to the light enters it first."""
+    if on_surface(light_point, sphere):
+        return way_enters(p_e, light_point, sphere)
+    point = sphere_intersection_point(Ray(p_e, l_dir), sphere)
+    return (point is not None
+            and length_vector(vector_from_to(p_e, point)) < light_distance)
 
 
 def specular_highlight(l_dir, l_dot_n, normal, eye_point, p_e, roughness):

@@ -7,8 +7,6 @@
   angular extent seen from the light, on a grid;
 - light_cone: per sphere, the cone of directions from the light that it
   fills, a cheaper test for one shadow ray and one sphere;
-- own_clearance: per sphere, bounds past which the shadow ray of a point
-  lit on it provably leaves it, so that its own shadow test can be left out;
 - the early-out thresholds for a shadow ray that leaves a sphere from
   outside (AWAY_LEAST_B, AWAY_LEAST_C).
 
@@ -16,18 +14,16 @@ Every answer is conservative: it may name a sphere the ray misses, never
 leave out one it meets as collisions.sphere_intersection_t computes it,
 rounding and all, so that the renderer that uses them gives the same bytes
 as one that tries every sphere. Every angular bound is widened by MARGIN,
-far beyond the rounding error of the intersection test.
+far beyond the rounding error of the intersection test, which keeps the
+same relative precision at any scale (it rescales lengths far from 1).
 
-Ranges this guarantees (within_culling_range tells):
-- the screen bins hold for the spheres within CULLING_RANGE (1e75), when
-  the eye and the view are within it and the eye at least 1/CULLING_RANGE
-  off the view plane or exactly on it; a sphere beyond is in every pixel;
-- the light buffer, the cones and the early out hold for shadow rays from
-  points on spheres within the range, with the eye and the view within it
-  (they place the points), for the spheres within it (the light buffer and
-  cones with the light within it too); the rest must be tried in full;
-- own_clearance holds for spheres whose centre coordinates and radius lie
-  within CLEARANCE_RANGE (1e9); beyond, it claims nothing.
+Ranges this guarantees:
+- the screen boxes, for spheres and an eye whose numbers lie within
+  BOX_RANGE (1e150: every square the bounds take stays a float); a sphere
+  beyond is in every pixel;
+- the light buffer, the cones and the early out, for plain spheres
+  (collisions.PLAIN_RANGE: numbers within 2**100) and a plain eye and view
+  (they place the points lit) and, for the buffer and cones, a plain light.
 
 Key: u, v are coordinates across a direction, w along it; a slope is U/V
 for a direction (U, V); m is the unit vector from the light to a centre.
@@ -36,9 +32,6 @@ for a direction (U, V); m is the unit vector from the light to a centre.
 import bisect
 import math
 from array import array
-
-from cast import SURFACE_OFFSET
-from vector_math import SMALLEST_SAFE_SQUARE
 
 # Widening of every angular bound, far beyond the rounding error of the
 # intersection test, so that culling never drops a sphere the test would hit.
@@ -53,27 +46,16 @@ NARROWEST_CONE = 1e-4
 # ray by about 1e-16 of its length, stays far inside the margin there.
 CONE_REACH = 1e4
 
-# Culling is exact only where the intersection's rounding stays tiny beside
-# the margin: with every coordinate and radius within this bound no product
-# in sphere_intersection_t (the largest, a * discriminant, is of the fourth
-# power) can overflow, and with the eye this far off the view plane none of
-# the primary rays' squared lengths can underflow.
-CULLING_RANGE = 1e75
+# Screen boxes are taken for spheres whose numbers lie within this, where
+# the squares their bounds take are floats (beyond: in every pixel).
+BOX_RANGE = 1e150
 
 # A shadow ray that starts outside a sphere (c > 0) heading away from its
-# centre (b > 0) has two negative roots. Within CULLING_RANGE, |q| <= 1e76
+# centre (b > 0) has two negative roots. For plain numbers |q| <= 2**103
 # and a = 1 (L_dir is a unit vector), so b above AWAY_LEAST_B and c above
 # AWAY_LEAST_C keep q/a and c/q from rounding to zero: as computed, no hit.
 AWAY_LEAST_B = 1e-300
 AWAY_LEAST_C = 1e-150
-
-# Spheres whose centre coordinates and radius lie within this bound get an
-# own_clearance: there every rounding error below stays under a millionth.
-CLEARANCE_RANGE = 1e9
-_UNIT_ROUNDOFF = 2.0 ** -53
-# What own_clearance adds to its bounds beyond the rounding it accounts for.
-_LEAST_SLOPE_SPARE = 2e-14
-_LEAST_SQUARE_SPARE = 1e-12
 
 # Rows with at most this many spheres' spans are cut at the span edges.
 _FEW_SPANS = 8
@@ -85,20 +67,9 @@ _GRID_SIDE = 512
 _CELLS_PER_SPHERE = 32
 
 
-def within_culling_range(*numbers):
-    """Return True when every one of the numbers (coordinates and radii)
-    lies within CULLING_RANGE, where culling leaves out nothing the floats
-    would hit."""
-    limit = CULLING_RANGE
-    return all(-limit <= number <= limit for number in numbers)
-
-
-def primary_culling_holds(eye_z):
-    """Return True when the screen bins hold for an eye at eye_z (with the
-    eye and the view within range): at least 1/CULLING_RANGE off the view
-    plane, so that no primary ray's squared length underflows, or exactly
-    on it (see ScreenBins)."""
-    return eye_z == 0.0 or abs(eye_z) >= 1 / CULLING_RANGE
+def within_box_range(*numbers):
+    """Return True when every one of the numbers lies within BOX_RANGE."""
+    return all(-BOX_RANGE <= number <= BOX_RANGE for number in numbers)
 
 
 def slope_range(u, v, radius):
@@ -116,8 +87,9 @@ def slope_range(u, v, radius):
         depth = v * v - radius * radius
         spread = radius * math.sqrt(u * u + depth)
         low, high = (u * v - spread) / depth, (u * v + spread) / depth
-        low, high = (low - MARGIN * (1.0 + low * low),
-                     high + MARGIN * (1.0 + high * high))
+        # _widened, written out
+        low = (low - MARGIN) / (1.0 + low * MARGIN) if 1.0 + low * MARGIN > 0.0 else -math.inf
+        high = (high + MARGIN) / (1.0 - high * MARGIN) if 1.0 - high * MARGIN > 0.0 else math.inf
         if low <= high:
             return low, high
         return -math.inf, math.inf  # overflow: nothing can be left out
@@ -131,7 +103,17 @@ def slope_range(u, v, radius):
         return None
     low = -math.inf if low <= -math.pi / 2 else math.tan(low)
     high = math.inf if high >= math.pi / 2 else math.tan(high)
-    return (low - MARGIN * (1.0 + abs(low)), high + MARGIN * (1.0 + abs(high)))
+    return _widened(low, high)
+
+
+def _widened(low, high):
+    """Return the slopes low and high widened by the angle MARGIN each way:
+    tan(atan(s) -+ MARGIN) = (s -+ m) / (1 +- s m), m = tan(MARGIN) (near 90
+    degrees, where that passes the vertical, without end)."""
+    m = MARGIN  # tan(MARGIN), to far better than the margin needs
+    low = (low - m) / (1.0 + low * m) if 1.0 + low * m > 0.0 else -math.inf
+    high = (high + m) / (1.0 - high * m) if 1.0 - high * m > 0.0 else math.inf
+    return low, high
 
 
 # A cone that culls nothing: every shadow ray tries the sphere.
@@ -166,35 +148,6 @@ def light_cone(light, center, radius):
             -math.cos(spread + MARGIN), gap * CONE_REACH - distance)
 
 
-def own_clearance(x, y, z, radius):
-    """Return (least_square, least_slope) for the sphere of centre (x, y,
-    z) and radius: where a point hit on it has |hit - centre|**2, as the
-    fast path computes it, of at least least_square, and L_dir . N of at
-    least least_slope, the shadow ray from p_e starts outside the sphere
-    heading away from it. As computed,
-    f . L_dir > AWAY_LEAST_B and f . f - radius**2 > AWAY_LEAST_C (f = p_e -
-    centre), so in_shadow's test of the point's own sphere finds no hit
-    and need not be made. (inf, inf): never (a centre or radius beyond
-    CLEARANCE_RANGE).
-
-    Why, with u the unit roundoff, s = SURFACE_OFFSET, rho = |hit - centre|
-    and M the largest centre coordinate: f = (rho + s) * (unit normal) + G,
-    the rounding in the normal, p_e and f giving |G| <= u (4 rho + 2 M +
-    20 s). least_square makes rho >= radius - s/2, so |f| >= radius + 0.4 s
-    and f . f - radius**2 >= 0.8 s radius + 0.16 s**2, beside rounding of
-    at most 5u (radius + 0.4 s)**2. least_slope = 2e-14 + 5u (M + 1) / s
-    makes (rho + s)(L_dir . N - 12u), the least f . L_dir, exceed 1.01 |G|."""
-    radius = abs(radius)
-    largest = max(abs(x), abs(y), abs(z))
-    if not (largest <= CLEARANCE_RANGE and radius <= CLEARANCE_RANGE):
-        return math.inf, math.inf
-    least_radius = max(0.0, radius - SURFACE_OFFSET / 2)
-    least_square = max(least_radius * least_radius * (1.0 + _LEAST_SQUARE_SPARE),
-                       SMALLEST_SAFE_SQUARE)
-    return (least_square, _LEAST_SLOPE_SPARE
-            + 5.0 * _UNIT_ROUNDOFF * (largest + 1.0) / SURFACE_OFFSET)
-
-
 # ------------------------------------------------------------ primary rays
 
 class ScreenBins:
@@ -212,34 +165,38 @@ class ScreenBins:
     exactly (its dz is 0), so the discriminant radius**2 - |q|**2 is
     negative, as the intersection test computes it, for every ray."""
 
-    def __init__(self, eye, xs, ys, spheres, items=None, cull=True, binned=None):
+    def __init__(self, eye, xs, ys, spheres, items=None, cull=True,
+                 everywhere=None, careful=None, plane_z=0.0):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
-        (sequences, computed on demand if need be) and spheres, a list of
-        (x, y, z, radius) tuples; the pixels list items[index] for each
-        sphere (by default its index). cull=False puts every sphere in
-        every pixel, and so does binned[index] False for one sphere (one
-        beyond the range where its bounds are proven)."""
+        (sequences, computed on demand if need be) on the plane z = plane_z
+        and spheres, a list of (x, y, z, radius) tuples; the pixels list
+        items[index] for each sphere (by default its index). cull=False puts
+        every sphere in every pixel, and so does everywhere[index] True for
+        one sphere; where careful[index] is True, the pixels its box covers
+        are CAREFUL instead of a list (render.py renders those with
+        cast_ray)."""
         self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
-        depth = 0.0 - ez  # the z component of every primary ray
-        everywhere = (0, self.width - 1, 0, self.height - 1)
-        boxes = []  # (index, item, i0, i1, j0, j1)
+        depth = plane_z - ez  # the z component of every primary ray
+        whole = (0, self.width - 1, 0, self.height - 1)
+        careful = careful or [False] * len(spheres)
+        boxes = []  # (index, item, i0, i1, j0, j1, careful)
         if not cull:
-            boxes = [(index, self.items[index]) + everywhere
+            boxes = [(index, self.items[index]) + whole + (careful[index],)
                      for index in range(len(spheres))]
         elif depth == 0.0:
             for index, (x, y, z, radius) in enumerate(spheres):
                 fz = ez - z
                 if fz * fz <= radius * radius:
-                    boxes.append((index, self.items[index]) + everywhere)
+                    boxes.append((index, self.items[index]) + whole + (careful[index],))
         else:
             side = 1.0 if depth > 0.0 else -1.0
             columns = _Monotone(_slopes(xs, ex, abs(depth)))
             rows = _Monotone(_slopes(ys, ey, abs(depth)))
             for index, (x, y, z, radius) in enumerate(spheres):
-                if binned is not None and not binned[index]:
-                    boxes.append((index, self.items[index]) + everywhere)
+                if everywhere is not None and everywhere[index]:
+                    boxes.append((index, self.items[index]) + whole + (careful[index],))
                     continue
                 # An overflowing difference makes slope_range give every slope.
                 x_range = slope_range(x - ex, (z - ez) * side, radius)
@@ -249,7 +206,9 @@ class ScreenBins:
                 i0, i1 = columns.span(*x_range)
                 j0, j1 = rows.span(*y_range)
                 if i0 <= i1 and j0 <= j1:
-                    boxes.append((index, self.items[index], i0, i1, j0, j1))
+                    boxes.append((index, self.items[index], i0, i1, j0, j1,
+                                  careful[index]))
+        self.careful = any(box[6] for box in boxes)
         # In the order of their first rows, for the sweep.
         boxes.sort(key=lambda box: box[4])
         self._by_first_row = boxes
@@ -259,7 +218,7 @@ class ScreenBins:
     def boxes(self):
         """Each sphere's box, (index, i0, i1, j0, j1), in scene order."""
         return sorted((index, i0, i1, j0, j1)
-                      for index, _, i0, i1, j0, j1 in self._by_first_row)
+                      for index, _, i0, i1, j0, j1, _ in self._by_first_row)
 
     def _restart(self):
         """Begin the sweep over the rows again from the top."""
@@ -287,9 +246,9 @@ class ScreenBins:
 
     def rows(self, start, stop, first=0, last=None):
         """Yield, for each row from start to stop, a list holding for each
-        pixel of the columns first..last-1 (all by default) None or the
-        items of the spheres its ray may meet, in scene order (pixels may
-        share one list: it is not to be changed)."""
+        pixel of the columns first..last-1 (all by default) None, CAREFUL,
+        or the items of the spheres its ray may meet, in scene order (pixels
+        may share one list: it is not to be changed)."""
         last = self.width if last is None else last
         whole = first == 0 and last == self.width
         reaching = []
@@ -299,11 +258,11 @@ class ScreenBins:
                 reaching = self._reaching(j, min(stop, (j // _BLOCK_ROWS + 1) * _BLOCK_ROWS))
             pixels = [None] * (last - first)
             if whole:
-                spans = [(item, i0, i1) for _, item, i0, i1, j0, j1 in reaching
+                spans = [(item, i0, i1) for _, item, i0, i1, j0, j1, _ in reaching
                          if j0 <= j <= j1]
             else:
                 spans = [(item, max(i0, first) - first, min(i1, last - 1) - first)
-                         for _, item, i0, i1, j0, j1 in reaching
+                         for _, item, i0, i1, j0, j1, _ in reaching
                          if j0 <= j <= j1 and i0 < last and i1 >= first]
             if len(spans) <= _FEW_SPANS:
                 # Few wide spans (sphere.in's floor covers whole rows): the
@@ -321,7 +280,20 @@ class ScreenBins:
                             pixels[i] = [item]
                         else:
                             pixels[i].append(item)
+            if self.careful:
+                for _, _, i0, i1, j0, j1, careful in reaching:
+                    if careful and j0 <= j <= j1 and i0 < last and i1 >= first:
+                        low, high = max(i0, first) - first, min(i1, last - 1) - first
+                        pixels[low:high + 1] = [CAREFUL] * (high - low + 1)
             yield pixels
+
+
+class _Careful(tuple):
+    """The type of CAREFUL."""
+
+
+# The pixels ScreenBins marks for cast_ray: an empty sequence of its own.
+CAREFUL = _Careful()
 
 
 # Up to this many pixels along an axis, the primary rays' slopes are listed

@@ -33,11 +33,11 @@ from array import array
 from collections import namedtuple
 from math import copysign, floor, inf, sqrt
 
-from cast import BACKGROUND, SURFACE_OFFSET, cast_ray
-from collisions import nearest_root
-from culling import (AWAY_LEAST_B, AWAY_LEAST_C, CULLING_RANGE, NO_CONE, LightBuffer,
-                     ScreenBins, light_cone, own_clearance,
-                     primary_culling_holds, within_culling_range)
+from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
+from collisions import (CANCELLATION, PLAIN_RANGE, cancels, exact_c, is_plain,
+                        nearest_root, on_surface)
+from culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
+                     LightBuffer, ScreenBins, light_cone)
 from data import Color, Finish, Point, Ray, Sphere, Vector
 from image import P3_TEXT, channel_byte, p3_header
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
@@ -81,10 +81,7 @@ class SphereArray:
         if not 0 <= index < len(self):
             raise IndexError('sphere index out of range')
         start = index * self.FIELDS
-        x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = (
-            self.numbers[start:start + self.FIELDS])
-        return Sphere(Point(x, y, z), radius, Color(r, g, b),
-                      Finish(ambient, diffuse, specular, roughness))
+        return _sphere(self.numbers[start:start + self.FIELDS])
 
     def rows(self):
         """Yield each sphere's eleven numbers as a tuple."""
@@ -127,17 +124,18 @@ Primary = namedtuple('Primary', 'fx fy fz radius_squared c shading')
 
 # For a lit point: the centre, the ambient term (where each channel's sum
 # starts), the surface colour, the diffuse fraction, the light colour times
-# the specular fraction, 1/roughness (None: no highlight), the sphere's own
-# Shadow, the two bounds of culling.own_clearance, and whether its shadow
-# rays may be culled (False: every sphere is tried in full).
+# the specular fraction, 1/roughness (None: no highlight) and the sphere's
+# own Shadow (which its shadow rays do not test).
 Shading = namedtuple('Shading', 'cx cy cz ambient_red ambient_green '
                      'ambient_blue surface_red surface_green surface_blue '
                      'diffuse specular_red specular_green specular_blue '
-                     'exponent own least_square least_slope culled')
+                     'exponent own')
 
-# For each shadow ray's test of a sphere: the centre, radius**2 and the
-# sphere's culling.light_cone.
-Shadow = namedtuple('Shadow', 'sx sy sz radius_squared mx my mz limit reach')
+# For each shadow ray's test of a sphere: the centre, radius**2, the least
+# c for the test's early out (see _early_c), the sphere's culling.light_cone,
+# and the radius (for an exact c).
+Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away_c mx my mz limit '
+                    'reach radius')
 
 # With this many spheres or fewer, trying them all beats a light buffer.
 _FEW_SPHERES = 4
@@ -151,67 +149,112 @@ _SHARED_MOST = 1 << 12
 
 
 class ScenePlan:
-    """A scene compiled for the fast renderer: the view, the eye, the light,
-    for each sphere a Primary and a Shadow tuple, and the culling
-    structures. sphere_list is a sequence of data.Sphere or a SphereArray.
-    With cull=False every ray tries every sphere (to check the culling).
+    """A scene compiled for the fast renderer: the view (on the plane z =
+    plane_z), the eye, the light, for each sphere a Primary and a Shadow
+    tuple, and the culling structures. sphere_list is a sequence of
+    data.Sphere or a SphereArray. With cull=False every ray tries every
+    sphere in full (to check the culling).
 
-    Culling covers what its bounds cover, sphere by sphere (see culling.py):
-    the screen bins leave a sphere beyond the range in every pixel, the
-    light buffer and cones leave it out of nothing, and a point lit on it
-    tries every sphere in full. An eye or view beyond the range places the
-    hit points too roughly for any bound: then no ray is culled."""
+    Each sphere is one of three kinds:
+    - plain (collisions.PLAIN_RANGE): its tests written out inline, culled;
+    - plain, with the light exactly on its surface (collisions.on_surface):
+      shadow rays ask cast.blocks about it, which decides the tie exactly;
+    - beyond plain numbers (as far as 1e76, as small as 1e-300): the
+      pixels its screen box covers are rendered by cast_ray itself, and
+      shadow rays ask cast.blocks about it.
+    An eye or view beyond plain numbers leaves every pixel to cast_ray."""
 
     def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
-                 sphere_list, color, light, cull=True):
+                 sphere_list, color, light, cull=True, plane_z=0.0):
         with collector_paused():  # many objects, no cycles
-            self.width, self.height = width, height
+            self.width, self.height, self.plane_z = width, height, plane_z
             self.xs = _Pixels(min_x, (max_x - min_x) / width, width, 1.0)
             self.ys = _Pixels(max_y, (max_y - min_y) / height, height, -1.0)
             self.scene = (eye_point, sphere_list, color, light)
             self.eye = (eye_point.x, eye_point.y, eye_point.z)
             self.light = (light.pt.x, light.pt.y, light.pt.z)
             self.light_color = (light.color.r, light.color.g, light.color.b)
-            eye_in_range = cull and within_culling_range(
-                min_x, max_x, min_y, max_y, *self.eye)
-            light_in_range = eye_in_range and within_culling_range(*self.light)
+            # An eye or view beyond plain numbers: every pixel is cast_ray's.
+            self.cast_every_pixel = not is_plain(min_x, max_x, min_y, max_y,
+                                                 plane_z, *self.eye)
+            culls = cull and not self.cast_every_pixel
+            light_plain = culls and is_plain(*self.light)
             # Where a colour could overflow, a pixel that comes out nan is
             # handed to cast_ray.
-            self.careful = not within_colour_range(
+            self.colour_careful = not within_colour_range(
                 (color.r, color.g, color.b) + self.light_color)
-            self.primary, self.shadow, self.far = [], [], []
-            bounds, in_range, shared = [], [], {}
-            limit = CULLING_RANGE
+            # shadow: the plain spheres' Shadow tuples, culled; in_full: the
+            # others, (data.Sphere, Shadow) for cast.blocks.
+            self.primary, self.shadow, self.in_full = [], [], []
+            bounds, everywhere, careful, near, shared = [], [], [], [], {}
+            lx, ly, lz = self.light
             for numbers in sphere_numbers(sphere_list):
                 x, y, z, radius = numbers[:4]
-                if not radius * radius > 0.0:
+                plain = _plain(x, y, z, radius)
+                if plain and not radius * radius > 0.0:
                     continue  # a sphere of radius 0 is never hit
-                self.careful = self.careful or not within_colour_range(numbers[4:10])
-                culled = (eye_in_range and -limit <= x <= limit and -limit <= y <= limit
-                          and -limit <= z <= limit and -limit <= radius <= limit)
+                self.colour_careful = (self.colour_careful
+                                       or not within_colour_range(numbers[4:10]))
+                # collisions.on_surface's first look, as it takes it
+                light_squared = ((lx - x) * (lx - x) + (ly - y) * (ly - y)
+                                 + (lz - z) * (lz - z))
+                ordinary = plain and not (abs(light_squared - radius * radius) <= (
+                    2.0 ** -40 * (light_squared + radius * radius))
+                    and on_surface(light.pt, _sphere(numbers)))
                 primary, shadow = _compile_sphere(
-                    numbers, eye_point, color, light, culled,
-                    culled and light_in_range, shared)
+                    numbers, eye_point, color, light,
+                    ordinary and light_plain, culls, shared)
                 self.primary.append(primary)
-                (self.shadow if culled else self.far).append(shadow)
+                if ordinary:
+                    self.shadow.append(shadow)
+                    near.append((x, y, z, radius))
+                else:
+                    self.in_full.append((_sphere(numbers), shadow))
                 bounds.append((x, y, z, radius))
-                in_range.append(culled)
-            # Points lit on a sphere beyond the range try every sphere.
-            self.every = self.shadow + self.far
+                everywhere.append(not max(abs(x), abs(y), abs(z), abs(radius)) <= BOX_RANGE)
+                careful.append(not plain)
             self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
-                                   self.primary,
-                                   eye_in_range and primary_culling_holds(eye_point.z),
-                                   in_range)
-            near = [b for b, culled in zip(bounds, in_range) if culled]
+                                   self.primary, culls, everywhere, careful,
+                                   plane_z)
             self.light_buffer = (LightBuffer(self.light, near, self.shadow)
-                                 if light_in_range and len(near) > _FEW_SPHERES
+                                 if light_plain and len(near) > _FEW_SPHERES
                                  else None)
+            # The shadow test's early out is proven for plain spheres.
+            self.away_b = AWAY_LEAST_B if culls else inf
+
+
+def _early_c(radius_squared):
+    """Return the least c, as computed, for which the shadow test's early
+    out holds: above AWAY_LEAST_C (see culling), and high enough that
+    collisions.cancels(c, f.f, radius**2) is False, where the teaching path
+    keeps the plain c. With K = CANCELLATION and u the unit roundoff, c's
+    rounding gives f.f <= c/(1 - u) + radius**2, so cancels' K * (f.f +
+    radius**2) stays below K (1 + u)**2 (c/(1 - u) + 2 radius**2), which
+    c exceeds once c (1 - 2K) > 2K (1 + 2**-20) radius**2."""
+    return max(AWAY_LEAST_C, 2.0 * CANCELLATION * (1.0 + 2.0 ** -20) * radius_squared
+               / (1.0 - 2.0 * CANCELLATION))
+
+
+def _plain(x, y, z, radius):
+    """Return collisions.is_plain(x, y, z, radius), written out."""
+    most, least = PLAIN_RANGE, 1 / PLAIN_RANGE
+    x, y, z, radius = abs(x), abs(y), abs(z), abs(radius)
+    return (x <= most and y <= most and z <= most and radius <= most
+            and (x >= least or x == 0.0) and (y >= least or y == 0.0)
+            and (z >= least or z == 0.0) and (radius >= least or radius == 0.0))
+
+
+def _sphere(numbers):
+    """Return the data.Sphere of a sphere's eleven numbers."""
+    x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = numbers
+    return Sphere(Point(x, y, z), radius, Color(r, g, b),
+                  Finish(ambient, diffuse, specular, roughness))
 
 
 def within_colour_range(factors):
     """Return True when no product of the colour factors can overflow into
     nan (inf * 0): all of them within _COLOUR_RANGE."""
-    return all(-_COLOUR_RANGE <= factor <= _COLOUR_RANGE for factor in factors)
+    return max(map(abs, factors)) <= _COLOUR_RANGE
 
 
 class _Pixels:
@@ -242,12 +285,12 @@ class _Pixels:
         return [start - index * step for index in range(first, last)]
 
 
-def _compile_sphere(numbers, eye_point, color, light, culled, coned, shared):
+def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
     """Return the Primary and the Shadow tuple of the sphere of numbers (the
-    light cone only where coned, own_clearance and shadow culling only
-    where culled). Each tuple is written out from variables named as its
-    layout's fields. Spheres of the same colour and finish share the float
-    objects of their shading (shared, a dict, keeps them)."""
+    light cone only where coned, the shadow test's early out only where
+    early). Each tuple is written out from variables
+    named as its layout's fields. Spheres of the same colour and finish
+    share the float objects of their shading (shared, a dict, keeps them)."""
     (x, y, z, radius, surface_r, surface_g, surface_b, ambient, diffuse,
      specular, roughness) = numbers
     sx, sy, sz = x, y, z
@@ -255,7 +298,9 @@ def _compile_sphere(numbers, eye_point, color, light, culled, coned, shared):
     mx, my, mz, limit, reach = (
         light_cone((light.pt.x, light.pt.y, light.pt.z), (sx, sy, sz), radius)
         if coned else NO_CONE)
-    shadow = (sx, sy, sz, radius_squared, mx, my, mz, limit, reach)
+    away_c = _early_c(radius_squared) if early else inf
+    shadow = (sx, sy, sz, radius_squared, away_c, mx, my, mz, limit, reach,
+              radius)
 
     key = numbers[4:]  # the colour and the finish
     if 0.0 in key:  # -0.0 == 0.0: keep their signs apart
@@ -276,17 +321,17 @@ def _compile_sphere(numbers, eye_point, color, light, culled, coned, shared):
      surface_blue, diffuse, specular_red, specular_green, specular_blue,
      exponent) = colouring
     own = shadow
-    least_square, least_slope = (own_clearance(x, y, z, radius) if culled
-                                 else (inf, inf))
     shading = (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
                surface_red, surface_green, surface_blue, diffuse,
-               specular_red, specular_green, specular_blue, exponent, own,
-               least_square, least_slope, culled)
+               specular_red, specular_green, specular_blue, exponent, own)
 
     fx = eye_point.x - x
     fy = eye_point.y - y
     fz = eye_point.z - z
-    c = (fx * fx + fy * fy + fz * fz) - radius_squared
+    f_squared = fx * fx + fy * fy + fz * fz
+    c = f_squared - radius_squared
+    if cancels(c, f_squared, radius_squared):  # as collisions._nearest_t
+        c = exact_c(Vector(fx, fy, fz), radius)
     primary = (fx, fy, fz, radius_squared, c, shading)
     return primary, shadow
 
@@ -305,20 +350,22 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
     vector_math's length and normalize are called only where a squared
     length leaves the range of their fast branch. Each channel becomes a
     byte as image.channel_byte makes it, as the pixel is done."""
+    last = plan.width if last is None else last
+    if plan.cast_every_pixel:
+        return _cast_ray_rows(plan, start, stop, first, last, encoding)
     ex, ey, ez = plan.eye
-    dz = 0.0 - ez
+    dz = plan.plane_z - ez
     dz_dz = dz * dz
     light_buffer = plan.light_buffer
     every_sphere = (plan.shadow,)
-    far_spheres, all_spheres = plan.far, plan.every
-    away_b, away_c = AWAY_LEAST_B, AWAY_LEAST_C
-    careful = plan.careful
+    in_full = plan.in_full
+    away_b = plan.away_b
+    colour_careful = plan.colour_careful
     lx, ly, lz = plan.light
     light_red, light_green, light_blue = plan.light_color
     tokens = encoding.tokens
     top, bottom = tokens[255], tokens[0]
     white = encoding.join([tokens[channel_byte(value)] for value in BACKGROUND])
-    last = plan.width if last is None else last
     dxs = [x - ex for x in plan.xs.span(first, last)]
     dx_dxs = [dx * dx for dx in dxs]
     row_start = encoding.row_start if first == 0 else None
@@ -373,12 +420,14 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                     hit, hit_distance = shading, distance
                     hx, hy, hz = px, py, pz
             if hit is None:
-                append(white)
+                if candidates is CAREFUL:  # see ScenePlan: cast_ray's own
+                    append(_encoded(encoding, *_cast_ray_pixel(plan, dx, dy, dz)))
+                else:
+                    append(white)
                 continue
             (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
              surface_red, surface_green, surface_blue, diffuse,
-             specular_red, specular_green, specular_blue, exponent, own,
-             least_square, least_slope, culled) = hit
+             specular_red, specular_green, specular_blue, exponent, own) = hit
             red, green, blue = ambient_red, ambient_green, ambient_blue
             # sphere_normal_at_point, then p_e
             nx, ny, nz = hx - cx, hy - cy, hz - cz
@@ -407,9 +456,6 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
             # jump is not specialized, and costs several times as much.)
             if not l_dot_n > 0.0:
                 blocked = True
-            elif not culled:  # p_e is beyond what the culling bounds cover
-                blocked = _blocked(all_spheres, pex, pey, pez, ux, uy, uz,
-                                   light_distance)
             else:
                 blocked = False
                 a = None  # L_dir . L_dir, once a test needs it
@@ -417,24 +463,24 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                           light_buffer.candidates(pex, pey, pez) or every_sphere)
                 for group in groups:
                     for shadow in group:
-                        (sx, sy, sz, radius_squared,
-                         mx, my, mz, limit, reach) = shadow
+                        (sx, sy, sz, radius_squared, away_c,
+                         mx, my, mz, limit, reach, radius) = shadow
                         if shadow is own:
-                            if (l_dot_n >= least_slope
-                                    and least_square <= normal_square < inf):
-                                continue  # see culling.own_clearance
-                        elif (light_distance < reach
+                            continue  # in_shadow tests other spheres only
+                        if (light_distance < reach
                                 and ux * mx + uy * my + uz * mz > limit):
                             # Outside the sphere's light_cone (p_e lies on
                             # its own sphere, so inside that one's cone).
                             continue
                         fx, fy, fz = pex - sx, pey - sy, pez - sz
                         shadow_b = fx * ux + fy * uy + fz * uz
-                        shadow_c = (fx * fx + fy * fy + fz * fz) - radius_squared
+                        f_squared = fx * fx + fy * fy + fz * fz
+                        shadow_c = f_squared - radius_squared
                         if shadow_b > away_b and shadow_c > away_c:
-                            # From outside (c > 0), heading away from the
-                            # centre (b > 0): both roots are negative, and
-                            # the plan's thresholds keep c/q and q/a from
+                            # From outside (c > 0, and as computed, not
+                            # cancelled: see _early_c), heading away from
+                            # the centre (b > 0): both roots are negative,
+                            # and the thresholds keep c/q and q/a from
                             # rounding to zero. As computed, no hit.
                             continue
                         if a is None:
@@ -447,6 +493,10 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                                                          + qz * qz)
                         if discriminant < 0.0:
                             continue
+                        if not (abs(shadow_c) > CANCELLATION * (f_squared + radius_squared)
+                                or not f_squared < inf):
+                            # collisions.cancels: c computed exactly
+                            shadow_c = exact_c(Vector(fx, fy, fz), radius)
                         t = nearest_root(a, shadow_b, shadow_c, discriminant)
                         if t is None:
                             continue
@@ -456,9 +506,9 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                             break
                     if blocked:
                         break
-                if far_spheres and not blocked:
-                    blocked = _blocked(far_spheres, pex, pey, pez, ux, uy, uz,
-                                       light_distance)
+                if in_full and not blocked:
+                    blocked = _blocked_in_full(in_full, own, pex, pey, pez, ux, uy,
+                                               uz, plan.light, light_distance)
             if not blocked:
                 red += l_dot_n * light_red * surface_red * diffuse
                 green += l_dot_n * light_green * surface_green * diffuse
@@ -471,7 +521,7 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                         red += specular_red * highlight
                         green += specular_green * highlight
                         blue += specular_blue * highlight
-            if careful and (red != red or green != green or blue != blue):
+            if colour_careful and (red != red or green != green or blue != blue):
                 # A colour overflowed into nan (inf * 0): cast_ray's
                 # utility.product knows better, and so few pixels go there
                 # that its cost does not matter.
@@ -512,34 +562,47 @@ def _specular_highlight(nx, ny, nz, ux, uy, uz, l_dot_n, vx, vy, vz,
     return intensity ** exponent
 
 
-def _blocked(shadows, pex, pey, pez, ux, uy, uz, light_distance):
-    """Return cast.in_shadow for p_e, L_dir = u, the distance to the light
-    and the spheres of the Shadow tuples shadows, every one tested in full
-    (no cone, no early out, no own-sphere clearance): for points and
-    spheres beyond what the culling bounds cover."""
-    a = ux * ux + uy * uy + uz * uz
-    if not a > 0.0:
-        return False  # no direction: in_shadow finds nothing
-    for sx, sy, sz, radius_squared, _, _, _, _, _ in shadows:
-        fx, fy, fz = pex - sx, pey - sy, pez - sz
-        b = fx * ux + fy * uy + fz * uz
-        c = (fx * fx + fy * fy + fz * fz) - radius_squared
-        k = b / a
-        qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
-        discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
-        if discriminant < 0.0:
-            continue
-        t = nearest_root(a, b, c, discriminant)
-        if t is not None and _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
-                                       (pez + uz * t) - pez) < light_distance:
-            return True
-    return False
+def _blocked_in_full(in_full, own, pex, pey, pez, ux, uy, uz, light,
+                     light_distance):
+    """Return True when one of the spheres of in_full ((data.Sphere, Shadow)
+    pairs), other than the one whose Shadow is own, blocks the light for
+    p_e along L_dir = u, as cast.in_shadow finds it: cast.blocks itself."""
+    p_e, l_dir, light_point = Point(pex, pey, pez), Vector(ux, uy, uz), Point(*light)
+    return any(blocks(sphere, p_e, l_dir, light_point, light_distance)
+               for sphere, shadow in in_full if shadow is not own)
+
+
+def _cast_ray_rows(plan, start, stop, first, last, encoding):
+    """fast_rows where every pixel is cast_ray's (ScenePlan says when)."""
+    ex, ey, ez = plan.eye
+    out = []
+    for j in range(start, stop):
+        if first == 0 and encoding.row_start is not None:
+            out.append(encoding.row_start)
+        dy = plan.ys[j] - ey
+        for x in plan.xs.span(first, last):
+            out.append(_encoded(encoding, *_cast_ray_pixel(plan, x - ex, dy,
+                                                          plan.plane_z - ez)))
+    return encoding.join(out)
+
+
+def _encoded(encoding, red, green, blue):
+    """Return the pixel of channels red, green, blue in encoding, each
+    channel as image.channel_byte makes it."""
+    tokens = encoding.tokens
+    return encoding.join([tokens[channel_byte(red)], tokens[channel_byte(green)],
+                          tokens[channel_byte(blue)]])
 
 
 def _cast_ray_pixel(plan, dx, dy, dz):
     """Return what cast_ray gives as (r, g, b) for the primary ray with
     direction (dx, dy, dz)."""
     eye_point, sphere_list, color, light = plan.scene
+    if not isinstance(sphere_list, list):
+        # cast_ray tells a point's own sphere by identity: the Spheres of a
+        # SphereArray are made once, here, for every pixel that needs them.
+        sphere_list = list(sphere_list)
+        plan.scene = eye_point, sphere_list, color, light
     seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
                     light, eye_point)
     return seen.r, seen.g, seen.b

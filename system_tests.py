@@ -41,10 +41,8 @@ import ray_caster
 import render
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from tests import (SMALL_VIEW, VectorAssertions, decode_png, plain_sphere,
-                   ppm_values, random_unit, read_bytes, sample)
-from vector_math import (difference_point, difference_vector, dot_vector,
-                         normalize_vector, scale_vector, translate_point,
-                         vector_from_to)
+                   ppm_values, read_bytes, sample)
+from vector_math import normalize_vector, vector_from_to
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -110,28 +108,18 @@ class TestCulling(unittest.TestCase):
                 self.assertEqual(culling.light_cone((0.0, 0.0, 0.0), center,
                                                     radius), culling.NO_CONE)
 
-    def test_within_culling_range(self):
-        # Each row: numbers, and whether culling is proven for them (1e75
-        # the bound); and eyes' z, and whether the screen bins hold there.
-        for numbers, expected in [((-10.0, 10.0, 4.0), True), ((-1e75, 1e75), True),
-                                  ((-1e76, 10.0), False), ((1.0, 2e75), False)]:
+    def test_ranges(self):
+        # Each row: numbers, and whether they are plain (0, or 2**-100 to
+        # 2**100 in size) and within the range of screen boxes (1e150).
+        rows = [((-10.0, 10.0, 4.0, 0.0, -0.0), True, True),
+                ((2.0 ** 100, -2.0 ** -100), True, True),
+                ((2.0 ** 101,), False, True), ((2.0 ** -101,), False, True),
+                ((1e76,), False, True), ((1e-300,), False, True),
+                ((1e150,), False, True), ((2e150,), False, False)]
+        for numbers, plain, boxed in rows:
             with self.subTest(numbers=numbers):
-                self.assertIs(culling.within_culling_range(*numbers), expected)
-        for eye_z, expected in [(-14.0, True), (2e-75, True), (-2e-75, True),
-                                (1e-76, False), (0.0, True), (-0.0, True)]:
-            with self.subTest(eye_z=eye_z):
-                self.assertIs(culling.primary_culling_holds(eye_z), expected)
-
-    def test_own_clearance_bounds(self):
-        # A unit sphere at the origin: least_square is (1 - 0.005)**2 made a
-        # little larger, least_slope 2e-14 + 5 * 2**-53 * (0 + 1) / 0.01.
-        least_square, least_slope = culling.own_clearance(0.0, 0.0, 0.0, 1.0)
-        self.assertAlmostEqual(least_square, 0.995 ** 2, places=10)
-        self.assertGreater(least_square, 0.995 ** 2)
-        self.assertAlmostEqual(least_slope, 2e-14 + 5 * 2.0 ** -53 / 0.01, places=20)
-        # Beyond 1e9 nothing is claimed.
-        self.assertEqual(culling.own_clearance(2e9, 0.0, 0.0, 1.0), (math.inf, math.inf))
-        self.assertEqual(culling.own_clearance(0.0, 0.0, 0.0, 2e9), (math.inf, math.inf))
+                self.assertIs(collisions.is_plain(*numbers), plain)
+                self.assertIs(culling.within_box_range(*numbers), boxed)
 
     def test_culling_never_drops_a_sphere_that_is_hit(self):
         # Random spheres and rays: every sphere the intersection test hits
@@ -263,115 +251,67 @@ class TestRender(unittest.TestCase):
                 self.assertEqual(self.render(spheres, view=view),
                                  self.render(spheres, view=view, teaching=True))
 
-    def own_sphere_tested(self, sphere, eye, pixel, light):
-        """Render the one pixel at pixel (x, y on the view plane) of a scene
-        of one sphere with the fast path, and return True when it made the
-        shadow test of the lit point's own sphere (it subtracted the
-        sphere's centre from p_e), False when it left the test out."""
-        args = (pixel[0], pixel[0] + 1.0, pixel[1] - 1.0, pixel[1], 1, 1, eye,
-                [sphere], Color(1.0, 1.0, 1.0), Light(light, Color(1.0, 1.0, 1.0)))
-        plan = render.ScenePlan(*args)
+    def test_a_lit_point_never_tests_its_own_sphere(self):
+        # cast.in_shadow leaves the point's own sphere out; the fast path
+        # must too. The centre of one sphere, watched (it counts the
+        # subtractions it is the right operand of, as in p_e - centre), is
+        # never subtracted by the shadow rays of its own points, in whole
+        # images lit from three sides.
+        for light_at in ((-100.0, 100.0, -100.0), (0.0, 0.0, -50.0), (30.0, -5.0, 2.0)):
+            with self.subTest(light=light_at):
+                counter = []
+                plan = self.watched_plan([plain_sphere(0.0, 0.0, 0.0, 3.0)], light_at, counter)
+                render.fast_rows(plan, 0, 24)
+                self.assertEqual(counter, [])
+        # The watch works: a second sphere's points do test the first.
         counter = []
-        # The same plan, the sphere's shadow tuple with a watched centre.
-        primary = render.Primary(*plan.primary[0])
-        shading = render.Shading(*primary.shading)
-        own = render.Shadow(*shading.own)._replace(sx=_Watched(shading.own[0], counter))
-        own = tuple(own)
-        shading = tuple(shading._replace(own=own))
-        primary = tuple(primary._replace(shading=shading))
-        plan.primary, plan.shadow, plan.every = [primary], [own], [own]
-        plan.bins = culling.ScreenBins(plan.eye, plan.xs, plan.ys,
-                                       [(sphere.center.x, sphere.center.y,
-                                         sphere.center.z, sphere.radius)],
-                                       plan.primary)
-        render.fast_rows(plan, 0, 1)
-        return bool(counter)
+        plan = self.watched_plan([plain_sphere(0.0, 0.0, 0.0, 3.0),
+                                  plain_sphere(8.0, 0.0, 6.0, 4.0)], (-40.0, 0.0, -20.0), counter)
+        render.fast_rows(plan, 0, 24)
+        self.assertGreater(len(counter), 0)
 
-    def test_own_clearance_holds_where_it_is_used(self):
-        # Wherever the fast path leaves out a lit point's own sphere, the
-        # teaching functions find the shadow ray heading out: b = f . L_dir
-        # > 1e-300 and c = f . f - r**2 > 1e-150, and no hit. Spheres of
-        # radius 1e-4 to 1e9 anywhere within 1e9, hit from eyes up to 1e16
-        # away (hit points off the surface by up to about 1), lights nearly
-        # at the horizon (L_dir . N a few times least_slope) or anywhere
-        # above it. A least_square that let rho fall to radius - 2 s, or a
-        # least_slope of 0, fails here, and so does a fast path that skips
-        # on any other condition.
-        rng = random.Random(17)
-        left_out = near_horizon = tested = 0
-        for _ in range(case_count(3000)):
-            center = Point(*(rng.choice((-1, 1)) * 10 ** rng.uniform(-3, 9)
-                             for _ in range(3)))
-            sphere = plain_sphere(center.x, center.y, center.z,
-                                  10 ** rng.uniform(-4, 9))
-            least_slope = culling.own_clearance(center.x, center.y, center.z,
-                                                sphere.radius)[1]
-            radius = sphere.radius
-            away = random_unit(rng)
-            distance = (radius * (1 + 10 ** rng.uniform(-6, 4)) if rng.random() < 0.5
-                        else radius + 10 ** rng.uniform(9, 16))
-            eye = translate_point(center, scale_vector(away, distance))
-            aim = translate_point(center, scale_vector(
-                random_unit(rng), radius * rng.uniform(0.0, 0.999)))
-            # The pixel: where the line from the eye to aim meets z = 0.
-            if aim.z == eye.z or not (0.0 - eye.z) / (aim.z - eye.z) > 0.0:
-                continue
-            along_line = (0.0 - eye.z) / (aim.z - eye.z)
-            pixel = (eye.x + (aim.x - eye.x) * along_line,
-                     eye.y + (aim.y - eye.y) * along_line)
-            ray = Ray(eye, vector_from_to(eye, Point(pixel[0], pixel[1], 0.0)))
-            hit = collisions.sphere_intersection_point(ray, sphere)
-            if hit is None:
-                continue
-            normal = collisions.sphere_normal_at_point(sphere, hit)
-            p_e = translate_point(hit, scale_vector(normal, cast.SURFACE_OFFSET))
-            slope = (least_slope * 10 ** rng.uniform(-4, 3) if rng.random() < 0.5
-                     else rng.random())
-            other = random_unit(rng)  # less its part along the normal
-            sideways = normalize_vector(difference_vector(
-                other, scale_vector(normal, dot_vector(other, normal))))
-            along, across = slope, math.sqrt(max(0.0, 1 - slope * slope))
-            toward = Vector(normal.x * along + sideways.x * across,
-                            normal.y * along + sideways.y * across,
-                            normal.z * along + sideways.z * across)
-            light = translate_point(p_e, scale_vector(toward, 10 ** rng.uniform(-2, 6)))
-            l_dir = normalize_vector(vector_from_to(p_e, light))
-            l_dot_n = dot_vector(normal, l_dir)
-            if not l_dot_n > 0.0:
-                continue  # unlit: no shadow test at all
-            if self.own_sphere_tested(sphere, eye, pixel, light):
-                tested += 1
-                continue
-            left_out += 1
-            near_horizon += l_dot_n < 1e-6
-            f = difference_point(p_e, center)
-            with self.subTest(sphere=sphere, eye=eye, light=light):
-                self.assertGreater(dot_vector(f, l_dir), culling.AWAY_LEAST_B)
-                self.assertGreater(dot_vector(f, f) - radius * radius,
-                                   culling.AWAY_LEAST_C)
-                self.assertIsNone(collisions.sphere_intersection_t(Ray(p_e, l_dir), sphere))
-        self.assertGreater(left_out, case_count(700))
-        self.assertGreater(near_horizon, case_count(100))
-        self.assertGreater(tested, case_count(100))
+    def watched_plan(self, spheres, light_at, counter):
+        """Return the plan of spheres at 32 x 24 with the first sphere's
+        Shadow tuple's centre x a _Watched float appending to counter."""
+        plan = render.ScenePlan(-10.0, 10.0, -7.5, 7.5, 32, 24, Point(0.0, 0.0, -14.0),
+                                spheres, Color(1.0, 1.0, 1.0),
+                                Light(Point(*light_at), Color(1.0, 1.0, 1.0)))
+        first = render.Primary(*plan.primary[0])
+        shading = render.Shading(*first.shading)
+        own = tuple(render.Shadow(*shading.own)._replace(sx=_Watched(shading.own[0], counter)))
+        plan.primary[0] = tuple(first._replace(shading=tuple(shading._replace(own=own))))
+        plan.shadow[0] = own
+        plan.bins = culling.ScreenBins(plan.eye, plan.xs, plan.ys,
+                                       [(s.center.x, s.center.y, s.center.z, s.radius)
+                                        for s in spheres], plan.primary)
+        return plan
 
     def test_one_far_sphere_costs_one_sphere(self):
-        # A sphere at 1e76, beyond the range where culling is proven, used
-        # to turn culling off for the whole scene (the estimate said 14
-        # minutes for the bunny). Now it alone is in every pixel and tried
-        # by every shadow ray; the rest are culled as before, and the image
-        # is the teaching path's.
+        # A sphere at 1e76, beyond plain numbers, used to turn culling off
+        # for the whole scene (the estimate said 14 minutes for the bunny).
+        # Now shadow rays try it in full (cast.blocks), its screen box
+        # leaves it out of sight, the rest are culled as before, and the
+        # image is the teaching path's.
         spheres = list(ray_caster.load_scene(sample('bunny_small.in'), self.fail))
         far = plain_sphere(1e76, 0.0, 0.0, 1.0)
         scene = (-10.0, 10.0, -7.5, 7.5, 24, 18, Point(0.0, 0.0, -14.0),
                  spheres + [far], Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
         plan = render.ScenePlan(*scene)
-        self.assertEqual(len(plan.far), 1)
+        self.assertEqual([sphere for sphere, _ in plan.in_full], [far])
         self.assertEqual(len(plan.shadow), len(spheres))
         self.assertIsNotNone(plan.light_buffer)
         boxes = plan.bins.boxes
-        everywhere = [box for box in boxes if box[1:] == (0, 23, 0, 17)]
-        self.assertEqual([box[0] for box in everywhere], [len(spheres)])
+        self.assertNotIn(len(spheres), [box[0] for box in boxes])  # out of sight
         self.assertLess(len(boxes), len(spheres))  # spheres out of sight: no box
+        self.assertEqual(render.image_text(plan), teaching_image(*scene))
+        # In sight, it is in the pixels it covers, which cast_ray renders.
+        seen = plain_sphere(0.0, 0.0, 1e76, 5e74)
+        scene = scene[:7] + (spheres + [seen],) + scene[8:]
+        plan = render.ScenePlan(*scene)
+        covered = [box for box in plan.bins.boxes if box[0] == len(spheres)]
+        self.assertEqual(len(covered), 1)
+        _, i0, i1, j0, j1 = covered[0]
+        self.assertLess((i1 - i0 + 1) * (j1 - j0 + 1), 24 * 18)
         self.assertEqual(render.image_text(plan), teaching_image(*scene))
 
     def test_an_eye_on_the_view_plane_still_culls(self):

@@ -15,6 +15,7 @@ code under test.
 
 import decimal
 import io
+from fractions import Fraction
 import math
 import os
 import random
@@ -416,6 +417,77 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
         normal = collisions.sphere_normal_at_point(sphere, Point(1.0, 2.0, -2.0))
         self.assertVectorAlmostEqual(normal, 0.0, 0.0, -1.0)
 
+    def test_intersection_at_any_scale(self):
+        # The unit sphere at the origin from (0, 0, -5) along <0, 0, 1>: t = 4.
+        # Scaled by a power of two, every number is the same but for its
+        # exponent, and so is t (4 exactly) even where r**2 underflows (2**-600)
+        # or a * discriminant overflows (2**300); scaled by 1e-300 or 1e300,
+        # t is 4 to within the rounding of the scaled numbers.
+        for scale, delta in ((2.0 ** -600, 0.0), (2.0 ** 300, 0.0), (2.0 ** 1000, 0.0),
+                             (1e-300, 1e-14), (1e300, 1e-14), (1e-160, 1e-14)):
+            with self.subTest(scale=scale):
+                ray = Ray(Point(0.0, 0.0, -5.0 * scale), Vector(0.0, 0.0, scale))
+                sphere = plain_sphere(0.0, 0.0, 0.0, scale)
+                self.assertAlmostEqual(collisions.sphere_intersection_t(ray, sphere), 4.0,
+                                       delta=delta)
+        # A direction far longer than the distances: t shrinks to match.
+        ray = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 0.0, 2.0 ** 900))
+        self.assertEqual(collisions.sphere_intersection_t(ray, plain_sphere(0.0, 0.0, 0.0, 1.0)),
+                         4.0 * 2.0 ** -900)
+
+    def test_intersection_near_a_huge_surface_is_exact(self):
+        # A sphere of radius 1e15 whose top lies at y = -2, seen from 14 in
+        # front at y = 0 along <0, -2, 14> (the ray reaches y = -2 at t = 1,
+        # bending past it by a hair). f.f and r**2 are near 1e30, c = f.f -
+        # r**2 near 4e15: the plain subtraction loses 14 of c's 16 digits.
+        # Expected: the near root of a t**2 + 2 b t + c, c from fractions.
+        center_y = -(10 ** 15) - 2
+        ray = Ray(Point(0.0, 0.0, -14.0), Vector(0.0, -2.0, 14.0))
+        sphere = plain_sphere(0.0, float(center_y), 0.0, 1e15)
+        f = (Fraction(0), Fraction(-center_y), Fraction(-14))
+        d = (Fraction(0), Fraction(-2), Fraction(14))
+        a, b = sum(x * x for x in d), sum(x * y for x, y in zip(f, d))
+        c = sum(x * x for x in f) - Fraction(10 ** 15) ** 2
+        self.assertLess(b, 0)  # towards the sphere: near = c / (-b + root)
+        with decimal.localcontext() as context:
+            context.prec = 60
+            number = decimal.Decimal
+            root = (number((b * b - a * c).numerator) / (b * b - a * c).denominator).sqrt()
+            exact = (number(c.numerator) / c.denominator) / (
+                -number(b.numerator) / b.denominator + root)
+        t = collisions.sphere_intersection_t(ray, sphere)
+        self.assertAlmostEqual(t / float(exact), 1.0, places=14)
+        # The plain c is far off here, which the exact one mends.
+        plain = (0.0 ** 2 + float(-center_y) ** 2 + 14.0 ** 2) - 1e30
+        self.assertGreater(abs(plain - float(c)) / float(c), 1e-3)
+        self.assertEqual(collisions.exact_c(Vector(0.0, float(-center_y), -14.0), 1e15),
+                         float(c))
+
+    def test_on_surface(self):
+        # Exact arithmetic on the floats given: (0, 2, 0) is on the sphere of
+        # radius 2 at the origin, the next float above is not, and neither
+        # is (1.2, 1.6, 0), whose floats are not quite 1.2 and 1.6.
+        sphere = plain_sphere(0.0, 0.0, 0.0, 2.0)
+        rows = [(Point(0.0, 2.0, 0.0), True), (Point(0.0, 2.0000000000000004, 0.0), False),
+                (Point(1.2, 1.6, 0.0), False), (Point(0.0, 0.0, -2.0), True),
+                (Point(0.0, 0.0, 0.0), False)]
+        for point, expected in rows:
+            with self.subTest(point=point):
+                self.assertIs(collisions.on_surface(point, sphere), expected)
+
+    def test_way_enters(self):
+        # The light on top of the sphere of radius 2 at the origin, (0, 2, 0):
+        # from above the way only touches it there (no); from below it
+        # crosses the sphere first (yes); from inside it leaves through the
+        # light (no); from its surface it starts in it (yes).
+        sphere, light = plain_sphere(0.0, 0.0, 0.0, 2.0), Point(0.0, 2.0, 0.0)
+        rows = [(Point(0.0, 5.0, 0.0), False), (Point(0.0, -5.0, 0.0), True),
+                (Point(0.0, 1.0, 0.0), False), (Point(0.0, -2.0, 0.0), True),
+                (Point(3.0, 2.0, 0.0), False)]
+        for start, expected in rows:
+            with self.subTest(start=start):
+                self.assertIs(collisions.way_enters(start, light, sphere), expected)
+
 
 # ---------------------------------------------------------------- cast
 
@@ -462,6 +534,28 @@ class TestCast(unittest.TestCase, VectorAssertions):
         for spheres, expected in rows:
             with self.subTest(spheres=spheres):
                 self.assertIs(cast.in_shadow(p_e, l_dir, light, spheres), expected)
+
+    def test_in_shadow_tests_other_spheres_only(self):
+        # p_e at the centre of its own sphere would meet it on the way out;
+        # the sphere p_e lies on is never tested.
+        own = plain_sphere(0.0, 0.0, 0.0, 1.0)
+        p_e, l_dir, light = Point(0.0, 0.0, 0.0), Vector(0.0, 1.0, 0.0), Point(0.0, 5.0, 0.0)
+        self.assertTrue(cast.in_shadow(p_e, l_dir, light, [own]))
+        self.assertFalse(cast.in_shadow(p_e, l_dir, light, [own], own))
+
+    def test_a_light_on_a_surface_is_no_shadow_at_the_tie(self):
+        # The light on top of a sphere of radius 2 at the origin, (0, 2, 0),
+        # and p_e straight above it: the way meets the sphere only at the
+        # light itself, as far away as the light: not closer, no shadow,
+        # however the float distances round. From straight below, the way
+        # crosses the sphere first: a shadow.
+        sphere, light = plain_sphere(0.0, 0.0, 0.0, 2.0), Point(0.0, 2.0, 0.0)
+        for height in (8.99, 3.0, 2.0000001, 1e6):
+            with self.subTest(height=height):
+                self.assertFalse(cast.in_shadow(Point(0.0, height, 0.0), Vector(0.0, -1.0, 0.0),
+                                                light, [sphere]))
+        self.assertTrue(cast.in_shadow(Point(0.0, -8.99, 0.0), Vector(0.0, 1.0, 0.0),
+                                       light, [sphere]))
 
     def test_specular_highlight(self):
         # The scene of the class comment: intensity 0.8; roughness 0.5
