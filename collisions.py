@@ -81,6 +81,7 @@ RESCALE_RANGE = 2.0 ** 240
 # 2**-152).
 PLAIN_RANGE = 2.0 ** 100
 
+
 def is_plain(*numbers):
     """Return True when every one of the numbers is 0 or lies within
     PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""

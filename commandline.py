@@ -142,7 +142,7 @@ class Settings:
     that were ignored or values that took their defaults."""
 
     __slots__ = ('mode', 'filename', 'eye', 'view', 'light', 'ambient', 'jobs',
-                 'output', 'quiet', 'compare', 'warnings')
+                 'output', 'quiet', 'compare', 'warnings', 'texts')
 
     def __init__(self, mode, filename=None):
         self.mode = mode
@@ -156,6 +156,7 @@ class Settings:
         self.quiet = False
         self.compare = None
         self.warnings = []
+        self.texts = {}  # attribute: the decimal words of its values
 
 
 def flag_values(flag, words, defaults=None):
@@ -270,3 +271,8 @@ def _read_flags(settings, argv, index, only=None):
             values = (True,)
         setattr(settings, name, values[0] if len(values) == 1 else values)
         settings.warnings.extend(warnings)
+        # Each value's decimal word (None: the default), for exact.prepare.
+        parsers = FLAGS[word][2]
+        settings.texts[name] = [text if text is not None and parse(text) is not None
+                                else None for text, parse
+                                in zip(words + [None] * len(parsers), parsers)]

@@ -27,6 +27,7 @@ import tempfile
 import time
 
 import commandline
+import exact
 import image
 import render
 from commandline import shown
@@ -95,9 +96,27 @@ def sphere_numbers(line):
         numbers = [float(word) for word in words]
     except ValueError:  # such as "1e", "+-1" or "."
         return None
-    if not all(map(math.isfinite, numbers)):  # 1e400 overflows to inf
+    # Finite (1e400 overflows to inf; the characters allow no nan), and,
+    # for exact.py, beyond what its doubles hold or not.
+    largest, least = max(numbers), min(numbers)
+    if not (largest < math.inf and least > -math.inf):
         return None
+    if ((largest >= _TEXT_ABOVE or least <= -_TEXT_ABOVE or 'e' in line or 'E' in line
+            or len(line) > 300) and exact.keeps_text(largest, least, numbers, line)):
+        return _Kept(numbers, words)  # (the test above is keeps_text's first)
     return numbers
+
+
+_TEXT_ABOVE = exact.TEXT_ABOVE
+
+
+class _Kept(list):
+    """The numbers of a scene line whose decimal words (.words) say more
+    than their doubles (see exact.keeps_text)."""
+
+    def __init__(self, numbers, words):
+        super().__init__(numbers)
+        self.words = words
 
 
 def scene_lines(stream):
@@ -153,15 +172,16 @@ def read_spheres(lines, warn):
     """Return the spheres of the scene lines, in order, as a compact
     render.SphereArray, calling warn with a message for each line that is
     not a sphere (lines count from 1)."""
-    spheres = render.SphereArray()
+    spheres, count = render.SphereArray(), 0
     for number, line in enumerate(lines, 1):
         numbers = None if line is None else sphere_numbers(line)
         if numbers is None:
             warn('malformed sphere on line %d ... skipping' % number)
-        else:
-            spheres.extend(numbers)
-            if len(spheres) % _ROOM_EVERY == 0:
-                render.check_room(len(spheres), more=True)  # not read on for ever
+            continue
+        spheres.extend(numbers, getattr(numbers, 'words', None))
+        count += 1
+        if count % _ROOM_EVERY == 0:
+            render.check_room(count, more=True)  # not read on for ever
     render.check_room(len(spheres))
     return spheres
 
@@ -414,12 +434,13 @@ def _clock(seconds):
 def render_image(settings, spheres, warn):
     """Render the scene to settings.output; raise OSError when it cannot be
     written."""
-    eye = Point(*settings.eye)
-    x, y, z, r, g, b = settings.light
-    light = Light(Point(x, y, z), Color(r, g, b))
-    ambient = Color(*settings.ambient)
     start = time.monotonic()
-    plan = render.ScenePlan(*settings.view, eye, spheres, ambient, light)
+    scene = exact.prepare(settings.view, settings.eye, settings.light,
+                          settings.ambient, spheres, settings.texts)
+    x, y, z, r, g, b = scene.light
+    plan = render.ScenePlan(*scene.view, Point(*scene.eye), scene.spheres,
+                            Color(*scene.ambient), Light(Point(x, y, z), Color(r, g, b)),
+                            plane_z=scene.plane_z)
     progress = Progress(sys.stderr, plan.height, not settings.quiet)
     try:
         with replacing(settings.output) as stream:

@@ -56,6 +56,7 @@ class SphereArray:
 
     def __init__(self, spheres=()):
         self.numbers = array('d')
+        self.texts = {}  # index: the eleven words, for lines that keep them
         for sphere in spheres:
             self.append(sphere)
 
@@ -66,8 +67,11 @@ class SphereArray:
                      color.g, color.b, finish.ambient, finish.diffuse,
                      finish.specular, finish.roughness))
 
-    def extend(self, numbers):
-        """Add a sphere given as its eleven numbers."""
+    def extend(self, numbers, words=None):
+        """Add a sphere given as its eleven numbers, and the decimal words
+        they were read from where those may say more (see exact.py)."""
+        if words is not None:
+            self.texts[len(self)] = words
         self.numbers.extend(numbers)
 
     def __len__(self):
@@ -579,10 +583,9 @@ def _cast_ray_rows(plan, start, stop, first, last, encoding):
     for j in range(start, stop):
         if first == 0 and encoding.row_start is not None:
             out.append(encoding.row_start)
-        dy = plan.ys[j] - ey
+        dy, dz = plan.ys[j] - ey, plan.plane_z - ez
         for x in plan.xs.span(first, last):
-            out.append(_encoded(encoding, *_cast_ray_pixel(plan, x - ex, dy,
-                                                          plan.plane_z - ez)))
+            out.append(_encoded(encoding, *_cast_ray_pixel(plan, x - ex, dy, dz)))
     return encoding.join(out)
 
 

@@ -1,0 +1,178 @@
+"""The scene from its decimal text: the doubles that hold it best.
+
+A scene's numbers are read as doubles, and for most scenes that is all they
+need. Two kinds of scene lose what matters in that first rounding, before
+any ray is cast:
+
+- far from the origin: at 1e15, a double's step is 1/8, so the pixels, the
+  hit points and the 0.01 of p_e are rounded to it; at 1e30, "1e30 + 1"
+  is read as 1e30. The differences that matter are the ones to the eye:
+  taken exactly from the decimal text, then rounded, they keep every
+  digit. The scene is moved so that the eye is at the origin, and the view
+  plane (z = 0) with it, to z = -eye z;
+- colour factors a double cannot hold: 1e-322 is a subnormal, 1.2% off
+  already, and 1e160 * 1e160 overflows. Each product of the light model
+  (colour, finish, ambient and point light) keeps its value when a factor
+  is multiplied by a power of two and another divided by it: the colours
+  and lights are brought near 1 that way, exactly from the text, and the
+  finishes take the inverse powers.
+
+prepare() returns the scene to render; needs_preparing() tells, cheaply,
+whether there is anything to do (for the course scenes there is not, and
+they are rendered as read, byte for byte). Both renderers, cast_ray and
+render.py's, take the prepared scene alike. Lengths beyond 2**+-100 need
+no text: collisions rescales them by powers of two as it goes.
+
+Key: a scene's numbers are kept as exact Fractions while they are moved or
+scaled, and rounded to doubles once; texts are the decimal words as read.
+"""
+
+import sys
+from collections import namedtuple
+
+from render import SphereArray
+
+# The scene both renderers take: view (min_x, max_x, min_y, max_y, width,
+# height) on the plane z = plane_z, the eye (x, y, z), spheres (a
+# SphereArray), the ambient colour (r, g, b) and the light (x, y, z, r, g, b).
+Scene = namedtuple('Scene', 'view plane_z eye spheres ambient light')
+
+# A scene is moved to its eye where a coordinate is beyond this many times
+# the smallest feature (0.01, the smallest radius): there a double's step
+# exceeds 2**-30 of that feature.
+FAR = 2.0 ** 30
+
+# Colour factors are brought near 1 where one is beyond this (or nonzero
+# and nearer 0 than its inverse): products of four then stay doubles.
+COLOUR_SPAN = 2.0 ** 200
+
+# A sphere line keeps its text where a number is at least this large (its
+# double's step is over 2**-33) or subnormal.
+TEXT_ABOVE = 2.0 ** 20
+
+
+def keeps_text(largest, least, numbers, line):
+    """Return True when the decimal text of a sphere line (line, read as
+    the floats numbers, of which largest and least) may say more than its
+    doubles, and must be kept: a number of TEXT_ABOVE or more in size, or a
+    subnormal (whose text needs an exponent, or some 300 zeros)."""
+    if largest >= TEXT_ABOVE or least <= -TEXT_ABOVE:
+        return True
+    if 'e' in line or 'E' in line or len(line) > 300:
+        return any(0.0 < abs(n) < sys.float_info.min for n in numbers)
+    return False
+
+
+def needs_preparing(view, eye, light, ambient, spheres):
+    """Return True when the scene is far from the origin against its
+    features, or has colour factors beyond COLOUR_SPAN (see the module):
+    then prepare() gives other doubles than the ones read."""
+    return _far(view, eye, light, spheres) or _colours_far(light, ambient, spheres)
+
+
+def _far(view, eye, light, spheres):
+    """Return True when a coordinate is beyond FAR times the smallest
+    feature of the scene."""
+    rows = list(spheres.rows())
+    coordinates = list(view[:4]) + list(eye) + list(light[:3])
+    radii = [abs(row[3]) for row in rows if row[3]]
+    coordinates += [c for row in rows for c in row[:3]]
+    feature = min([0.01] + radii)
+    return max(map(abs, coordinates)) > FAR * feature
+
+
+def _colours_far(light, ambient, spheres):
+    """Return True when a colour factor is beyond COLOUR_SPAN."""
+    factors = list(light[3:]) + list(ambient)
+    factors += [f for row in spheres.rows() for f in row[4:10]]
+    return any(f and not 1 / COLOUR_SPAN <= abs(f) <= COLOUR_SPAN for f in factors)
+
+
+def prepare(view, eye, light, ambient, spheres, texts=None):
+    """Return the Scene to render for the view, eye, light and ambient
+    colour (floats) and the spheres (a SphereArray, with the texts of the
+    lines that keep them); texts: the decimal words of view, eye, light
+    and ambient, where they were read from text (by default their floats).
+    Where needs_preparing is False this is the scene as read."""
+    if not needs_preparing(view, eye, light, ambient, spheres):
+        return Scene(tuple(view), 0.0, tuple(eye), spheres, tuple(ambient),
+                     tuple(light))
+    texts = texts or {}
+
+    def exact(name, values):
+        words = texts.get(name) or [None] * len(values)
+        return [_fraction(word, value) for word, value in zip(words, values)]
+
+    eye_at = exact('eye', eye)
+    view_at, light_at, ambient_at = (exact('view', view[:4]), exact('light', light),
+                                     exact('ambient', ambient))
+    rows = [_exact_row(spheres, index) for index in range(len(spheres))]
+    if _far(view, eye, light, spheres):
+        # The eye to the origin, and everything with it.
+        ex, ey, ez = eye_at
+        view_at = [view_at[0] - ex, view_at[1] - ex, view_at[2] - ey, view_at[3] - ey]
+        light_at = [light_at[0] - ex, light_at[1] - ey, light_at[2] - ez] + light_at[3:]
+        rows = [[row[0] - ex, row[1] - ey, row[2] - ez] + row[3:] for row in rows]
+        plane_z, eye_at = -ez, [0, 0, 0]
+    else:
+        plane_z = 0
+    if _colours_far(light, ambient, spheres):
+        ambient_at, light_at, rows = _balanced_colours(ambient_at, light_at, rows)
+    prepared = SphereArray()
+    for row in rows:
+        prepared.extend([float(number) for number in row])
+    return Scene(tuple(float(v) for v in view_at) + tuple(view[4:]), float(plane_z),
+                 tuple(float(v) for v in eye_at), prepared,
+                 tuple(float(v) for v in ambient_at), tuple(float(v) for v in light_at))
+
+
+def _fraction(word, value):
+    """Return the exact value of a number: its decimal word where there is
+    one, else its float's own value."""
+    from fractions import Fraction
+    return Fraction(word) if word is not None else Fraction(value)
+
+
+def _exact_row(spheres, index):
+    """Return the eleven numbers of sphere index as exact Fractions, from
+    its text where the line kept it."""
+    from fractions import Fraction
+    words = spheres.texts.get(index)
+    start = index * SphereArray.FIELDS
+    values = spheres.numbers[start:start + SphereArray.FIELDS]
+    if words is None:
+        return [Fraction(v) for v in values]
+    return [Fraction(word) for word in words]
+
+
+def _balanced_colours(ambient, light, rows):
+    """Return the ambient colour, the light and the sphere rows with each
+    colour group (the ambient light, the point light's colour, each
+    sphere's colour) brought near 1 by a power of two, and the finishes
+    divided by the powers that keep every product of the light model:
+    ambient * colour * ambient light, diffuse * light * colour, specular *
+    light."""
+    from fractions import Fraction
+    ambient_power = _power_to_one(ambient)
+    light_power = _power_to_one(light[3:])
+    two = Fraction(2)
+    ambient = [a * two ** ambient_power for a in ambient]
+    light = light[:3] + [c * two ** light_power for c in light[3:]]
+    balanced = []
+    for row in rows:
+        power = _power_to_one(row[4:7])
+        ka, kd, ks, roughness = row[7:]
+        balanced.append(row[:4] + [c * two ** power for c in row[4:7]]
+                        + [ka * two ** -(power + ambient_power),
+                           kd * two ** -(power + light_power),
+                           ks * two ** -light_power, roughness])
+    return ambient, light, balanced
+
+
+def _power_to_one(values):
+    """Return the power of two that brings the largest of values (exact
+    Fractions) near 1 (within a factor of 2): 0 for all zeros."""
+    largest = max(abs(v) for v in values)
+    if not largest:
+        return 0
+    return largest.denominator.bit_length() - largest.numerator.bit_length()
