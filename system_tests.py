@@ -12,9 +12,9 @@ for a longer run).
 
 import ast
 import contextlib
-import decimal
 import errno
 import gc
+from fractions import Fraction
 import inspect
 import io
 import json
@@ -36,6 +36,7 @@ import cast
 import collisions
 import commandline
 import culling
+import exact
 import image
 import ray_caster
 import render
@@ -45,6 +46,9 @@ from tests import (SMALL_VIEW, VectorAssertions, decode_png, plain_sphere,
 from vector_math import normalize_vector, vector_from_to
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, 'samples'))
+import exact_reference  # noqa: E402  (samples/, after the path is set)
+import families  # noqa: E402
 
 
 def case_count(count):
@@ -406,37 +410,6 @@ class TestRender(unittest.TestCase):
 
 # ---------------------------------------------------------------- stability
 
-def decimal_image(view, eye, spheres, ambient, light):
-    """Return the teaching path's image of a scene given as text numbers,
-    computed with decimal.Decimal at 50 digits: the exact image, to the
-    last pixel that rounding at 50 digits cannot reach.
-
-    view is (min_x, max_x, min_y, max_y, width, height), eye and ambient
-    three numbers, light six, spheres a list of eleven-number lines."""
-    with decimal.localcontext() as context:
-        context.prec = 50
-        number = decimal.Decimal
-        scene = []
-        for line in spheres:
-            x, y, z, radius, r, g, b, ka, kd, ks, rough = map(number, line.split())
-            scene.append(Sphere(Point(x, y, z), radius, Color(r, g, b),
-                                Finish(ka, kd, ks, rough)))
-        lx, ly, lz, lr, lg, lb = map(number, light)
-        return teaching_image(*map(number, view[:4]), view[4], view[5],
-                              Point(*map(number, eye)), scene,
-                              Color(*map(number, ambient)),
-                              Light(Point(lx, ly, lz), Color(lr, lg, lb)))
-
-
-def float_image(view, eye, spheres, ambient, light):
-    """Return the fast path's image of the same scene in floats."""
-    scene = [ray_caster.sphere_from_line(line) for line in spheres]
-    lx, ly, lz, lr, lg, lb = map(float, light)
-    return fast_image(*map(float, view[:4]), view[4], view[5],
-                      Point(*map(float, eye)), scene, Color(*map(float, ambient)),
-                      Light(Point(lx, ly, lz), Color(lr, lg, lb)))
-
-
 def image_difference(first, second):
     """Return (pixels that differ, largest channel difference) of two P3
     texts of the same size."""
@@ -447,14 +420,10 @@ def image_difference(first, second):
     return pixels, max(channels, default=0)
 
 
-UNIT_SPHERE = ['0 0 0 1 1 0.5 0.2 0.2 0.4 0.5 0.05']
-DEFAULT_LIGHT = ('-100', '100', '-100', '1.5', '1.5', '1.5')
-WHITE_AMBIENT = ('1', '1', '1')
-
-
 class TestStability(unittest.TestCase, VectorAssertions):
-    """Stiff and extreme scenes: never a crash, every channel in 0..255, and
-    images that agree with the exact (50-digit) image."""
+    """Extreme scenes: never a crash, every channel in 0..255, the fast and
+    the teaching path alike (TestExact checks stiff scenes against exact
+    images)."""
 
     def assertValidImage(self, text, width, height):
         words = text.split()
@@ -463,60 +432,6 @@ class TestStability(unittest.TestCase, VectorAssertions):
         self.assertEqual(len(values), width * height * 3)
         self.assertTrue(all(0 <= value <= 255 for value in values))
         return values
-
-    def test_far_away_unit_sphere_agrees_with_exact_image(self):
-        # A unit sphere seen from 1e7, 1e8 and 1e12 away in a telephoto
-        # view (the textbook discriminant loses every digit here; at 1e8 it
-        # puts the hit at the centre and normalizing divides by zero).
-        view = ('-2', '2', '-1.5', '1.5', 32, 24)
-        for distance in ('1e7', '1e8', '1e12'):
-            with self.subTest(distance=distance):
-                eye = ('0', '0', '-' + distance)
-                fast = float_image(view, eye, UNIT_SPHERE, WHITE_AMBIENT,
-                                   DEFAULT_LIGHT)
-                exact = decimal_image(view, eye, UNIT_SPHERE, WHITE_AMBIENT,
-                                      DEFAULT_LIGHT)
-                self.assertValidImage(fast, 32, 24)
-                pixels, largest = image_difference(fast, exact)
-                self.assertLessEqual(pixels, 4)
-                self.assertLessEqual(largest, 1)
-                # The sphere is there: the centre pixel is not background.
-                self.assertNotEqual(fast.split()[4 + 3 * (12 * 32 + 16)], '255')
-
-    def test_scene_moved_by_1e9_agrees_with_exact_image(self):
-        # Part 5's scene, its eye, light and view moved by 1e9 in x and y
-        # (the view plane stays at z = 0).
-        shift = 10 ** 9
-        spheres = ['%d %s 0 2 0 0 1 0.2 0.4 0.5 0.05' % (shift + 1, shift + 1),
-                   '%s %s -3 0.5 1 0 0 0.4 0.4 0.5 0.05' % (shift + 0.5, shift + 1.5)]
-        view = (str(shift - 10), str(shift + 10), str(shift - 7.5),
-                str(shift + 7.5), 64, 48)
-        eye = (str(shift), str(shift), '-14')
-        light = (str(shift - 100), str(shift + 100), '-100', '1.5', '1.5', '1.5')
-        fast = float_image(view, eye, spheres, WHITE_AMBIENT, light)
-        exact = decimal_image(view, eye, spheres, WHITE_AMBIENT, light)
-        pixels, largest = image_difference(fast, exact)
-        self.assertLessEqual(pixels, 4)
-        self.assertLessEqual(largest, 1)
-        # And it is the picture of the scene where it was: moving the
-        # scene moves no pixel by more than the same handful.
-        home = float_image(('-10', '10', '-7.5', '7.5', 64, 48), ('0', '0', '-14'),
-                           ['1 1 0 2 0 0 1 0.2 0.4 0.5 0.05',
-                            '0.5 1.5 -3 0.5 1 0 0 0.4 0.4 0.5 0.05'],
-                           WHITE_AMBIENT, DEFAULT_LIGHT)
-        pixels, largest = image_difference(fast, home)
-        self.assertLessEqual(pixels, 4)
-        self.assertLessEqual(largest, 1)
-
-    def test_course_image_agrees_with_exact_image(self):
-        # The 50-digit image of Part 5's small view is the course's image.
-        exact = decimal_image(('0.05859357', '0.44921857', '2.03125', '2.421875',
-                               20, 20), ('0', '0', '-14'),
-                              ['1 1 0 2 0 0 1 0.2 0.4 0.5 0.05',
-                               '0.5 1.5 -3 0.5 1 0 0 0.4 0.4 0.5 0.05'],
-                              WHITE_AMBIENT, DEFAULT_LIGHT)
-        self.assertEqual(exact.encode(),
-                         read_bytes(sample('casting_test', 'part5_small.ppm')))
 
     def render_both(self, spheres, view=(-1.0, 1.0, -1.0, 1.0, 2, 2),
                     eye=(0.0, 0.0, -14.0), ambient=(1.0, 1.0, 1.0),
@@ -1103,6 +1018,132 @@ def _command_line(pid):
             return stream.read()
     except OSError:
         return b''
+
+
+# ---------------------------------------------------------------- exact
+
+class TestExact(unittest.TestCase):
+    """Stiff scenes read from their decimal text, each against the exact
+    image samples/exact_reference.py renders (decimal arithmetic, apart
+    from this project's code): every family of samples/families.py at 0
+    pixels off, the limits of doubles as README gives them, and the course
+    scenes read as they are."""
+
+    def rendered(self, scene):
+        """Return the P3 text ray_caster.py writes for scene (text)."""
+        argv, lines = families.scene_arguments(scene)
+        with in_temporary_directory():
+            with open('scene.in', 'w') as out:
+                out.write('\n'.join(lines) + '\n')
+            code, errors = run_main(['scene.in'] + argv + ['-j', '1'])
+            self.assertEqual((code, errors), (0, ''))
+            return read_bytes('image.ppm').decode()
+
+    def test_every_family_is_exact(self):
+        for name, scene in families.FAMILIES.items():
+            with self.subTest(name=name):
+                self.assertEqual(image_difference(self.rendered(scene),
+                                                  exact_reference.exact_image(*scene)),
+                                 (0, 0))
+
+    def test_what_doubles_cannot_resolve(self):
+        # README's table: each limit scene's pixels off and largest channel
+        # difference, at most.
+        measured = {'unit sphere from 1e12': (0, 0), 'unit sphere from 1e13': (40, 1),
+                    'unit sphere from 1e14': (220, 8), 'unit sphere from 1e15': (500, 50),
+                    'radius 1e-7 from 1': (0, 0), 'radius 1e-8 from 1': (2, 255)}
+        self.assertEqual(set(measured), set(families.LIMITS))
+        for name, scene in families.LIMITS.items():
+            with self.subTest(name=name):
+                pixels, largest = image_difference(self.rendered(scene),
+                                                   exact_reference.exact_image(*scene))
+                most_pixels, most_difference = measured[name]
+                self.assertLessEqual(pixels, most_pixels)
+                self.assertLessEqual(largest, most_difference)
+
+    def test_the_reference_has_digits_enough(self):
+        # Moved by 1e100, the scene needs its digits of size 1 kept: the
+        # reference takes 244 digits, more change nothing, and 50 (enough
+        # for the course scene as it is) give another image.
+        scene = families.FAMILIES['moved by 1e100 in x and y']
+        digits = exact_reference.precision(*scene[:3], scene[4])
+        self.assertEqual(digits, 2 * (100 - (-2)) + exact_reference.SPARE_DIGITS)
+        image = exact_reference.exact_image(*scene)
+        self.assertEqual(exact_reference.exact_image(*scene, digits=digits + 100), image)
+        self.assertNotEqual(exact_reference.exact_image(*scene, digits=50), image)
+
+    def test_the_reference_gives_the_course_images(self):
+        # Written apart from the project, it agrees with the course.
+        course = families.FAMILIES['course scene']
+        small = (('0.05859357', '0.44921857', '2.03125', '2.421875', 20, 20),) + course[1:]
+        full = (course[0][:4] + (512, 384),) + course[1:]
+        for scene, name in ((small, 'part5_small.ppm'), (full, 'part5.ppm')):
+            with self.subTest(name=name):
+                self.assertEqual(exact_reference.exact_image(*scene).encode(),
+                                 read_bytes(sample('casting_test', name)))
+
+    def test_the_course_scenes_are_read_as_they_are(self):
+        # No course scene calls for preparing: each is rendered from the
+        # doubles as read, its SphereArray the very one read.
+        scenes = [('sphere.in', []), ('bunny_small.in', []), ('bunny_large.in', []),
+                  ('dragon.in', []),
+                  ('sphere.in', '-light -100 100 -100 0.8 1.5 0.8 -ambient 0.2 1.0 0.2'.split())]
+        scenes += [(os.path.join('casting_test', 'part%d.in' % part), flags)
+                   for part in range(1, 6) for flags in ([], SMALL_VIEW)]
+        for name, flags in scenes:
+            with self.subTest(name=name, flags=flags):
+                settings = commandline.parse_arguments([sample(name)] + flags)
+                spheres = ray_caster.load_scene(settings.filename, self.fail)
+                self.assertFalse(exact.needs_preparing(settings.view, settings.eye,
+                                                       settings.light, settings.ambient,
+                                                       spheres))
+                scene = exact.prepare(settings.view, settings.eye, settings.light,
+                                      settings.ambient, spheres, settings.texts)
+                self.assertIs(scene.spheres, spheres)
+                self.assertEqual((scene.view, scene.plane_z, scene.eye, scene.ambient,
+                                  scene.light),
+                                 (settings.view, 0.0, settings.eye, settings.ambient,
+                                  settings.light))
+
+    def test_moving_to_the_eye_is_exact(self):
+        # 1e30 + 1 is read as the double 1e30, but its text is kept: moved
+        # to the eye at 1e30, the sphere is at 1, exactly; the view plane
+        # at z = 0 follows the eye, to z = 14.
+        spheres = ray_caster.read_spheres(['1000000000000000000000000000001 0 0 2 1 1 1 '
+                                           '0.2 0.4 0.5 0.05'], self.fail)
+        settings = commandline.parse_arguments(
+            ['s.in', '-eye', '1e30', '0', '-14', '-view', '999999999999999999999999999990',
+             '1000000000000000000000000000010', '-7.5', '7.5', '64', '48'])
+        scene = exact.prepare(settings.view, settings.eye, settings.light,
+                              settings.ambient, spheres, settings.texts)
+        self.assertEqual(list(scene.spheres.numbers[:4]), [1.0, 0.0, 14.0, 2.0])
+        self.assertEqual((scene.eye, scene.plane_z), ((0.0, 0.0, 0.0), 14.0))
+        self.assertEqual(scene.view, (-10.0, 10.0, -7.5, 7.5, 64, 48))
+        self.assertEqual(scene.light, (-1e30 - 100, 100.0, -86.0, 1.5, 1.5, 1.5))
+
+    def test_colours_are_balanced_exactly(self):
+        # A colour of 1e-322 (a subnormal, 1.2% off as a double) with an
+        # ambient finish and an ambient light of 1e160: each product of the
+        # light model keeps its value, now from doubles near 1.
+        spheres = ray_caster.read_spheres(['0 0 0 1 1e-322 0 0 1e160 2 0.5 0.05'], self.fail)
+        settings = commandline.parse_arguments(['s.in', '-ambient', '1e160', '1', '1',
+                                                '-light', '0', '9', '-9', '3', '3', '3'])
+        scene = exact.prepare(settings.view, settings.eye, settings.light,
+                              settings.ambient, spheres, settings.texts)
+        numbers = scene.spheres.numbers
+        r, ka, kd, ks = numbers[4], numbers[7], numbers[8], numbers[9]
+        self.assertTrue(0.5 <= r <= 2.0)
+        # ambient: r * ka * ambient light; diffuse: light * r * kd; specular:
+        # light * ks (the exact products: 1e-322 * 1e160 * 1e160, 3 * 1e-322
+        # * 2, 3 * 0.5).
+        products = [(Fraction(r) * Fraction(ka) * Fraction(scene.ambient[0]),
+                     Fraction('1e-322') * Fraction('1e160') * Fraction('1e160')),
+                    (Fraction(scene.light[3]) * Fraction(r) * Fraction(kd),
+                     3 * Fraction('1e-322') * 2),
+                    (Fraction(scene.light[3]) * Fraction(ks), Fraction('1.5'))]
+        for balanced, product in products:
+            with self.subTest(product=float(product)):
+                self.assertAlmostEqual(float(balanced / product), 1.0, places=14)
 
 
 # ---------------------------------------------------------------- faults
