@@ -132,14 +132,15 @@ def pixel_points(min_x, max_x, min_y, max_y, width, height):
 
 
 def cast_rows(min_x, max_x, min_y, max_y, width, height, eye_point,
-              sphere_list, color, light):
+              sphere_list, color, light, plane_z=0.0):
     """Yield each row of the image, top row first, as a list of (r, g, b)
-    from cast_ray."""
+    from cast_ray; the view rectangle lies on the plane z = plane_z (the
+    assignment's is z = 0; a scene moved to its eye, exact.py, moves it)."""
     xs, ys = pixel_points(min_x, max_x, min_y, max_y, width, height)
     for y in ys:
         row = []
         for x in xs:
-            on_view = Point(x, y, like(0.0, x))
+            on_view = Point(x, y, like(plane_z, x))
             ray = Ray(eye_point, vector_from_to(eye_point, on_view))
             seen = cast_ray(ray, sphere_list, color, light, eye_point)
             row.append((seen.r, seen.g, seen.b))

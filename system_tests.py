@@ -1046,6 +1046,27 @@ class TestExact(unittest.TestCase):
                                                   exact_reference.exact_image(*scene)),
                                  (0, 0))
 
+    def test_both_paths_agree_on_every_prepared_family(self):
+        # The fast path and cast_ray take the prepared scene alike: the
+        # same bytes, view plane moved and all.
+        for name, scene in list(families.FAMILIES.items()) + list(families.LIMITS.items()):
+            with self.subTest(name=name):
+                argv, lines = families.scene_arguments(scene)
+                settings = commandline.parse_arguments(['scene.in'] + argv)
+                prepared = exact.prepare(settings.view, settings.eye, settings.light,
+                                         settings.ambient,
+                                         ray_caster.read_spheres(lines, self.fail),
+                                         settings.texts)
+                x, y, z, r, g, b = prepared.light
+                args = prepared.view + (Point(*prepared.eye), list(prepared.spheres),
+                                        Color(*prepared.ambient),
+                                        Light(Point(x, y, z), Color(r, g, b)))
+                teaching = image.p3_header(*prepared.view[4:]) + ''.join(
+                    image.row_text(row) for row in cast.cast_rows(
+                        *args, plane_z=prepared.plane_z))
+                plan = render.ScenePlan(*args, plane_z=prepared.plane_z)
+                self.assertEqual(render.image_text(plan, 1), teaching)
+
     def test_what_doubles_cannot_resolve(self):
         # README's table: each limit scene's pixels off and largest channel
         # difference, at most.
