@@ -29,6 +29,7 @@ scaled, and rounded to doubles once; texts are the decimal words as read.
 
 import sys
 from collections import namedtuple
+from math import inf
 
 from render import SphereArray
 
@@ -49,6 +50,15 @@ COLOUR_SPAN = 2.0 ** 200
 # A sphere line keeps its text where a number is at least this large (its
 # double's step is over 2**-33) or subnormal.
 TEXT_ABOVE = 2.0 ** 20
+
+# A sphere line is moderate when its numbers are all under TEXT_ABOVE in
+# size and it has no exponent and at most MODERATE_LENGTH characters: then
+# no number is a nonzero under 2**-200 (which takes a word of 62
+# characters, such as '.', 60 zeros and a 6, beside ten words of one
+# character and ten spaces), so the line keeps no text, no colour factor of it is beyond
+# COLOUR_SPAN, and its coordinates are far only against a radius under
+# TEXT_ABOVE / FAR. ray_caster.sphere_numbers tells, as it reads.
+MODERATE_LENGTH = 80
 
 
 def keeps_text(largest, least, numbers, line):
@@ -73,19 +83,43 @@ def needs_preparing(view, eye, light, ambient, spheres):
 def _far(view, eye, light, spheres):
     """Return True when a coordinate is beyond FAR times the smallest
     feature of the scene."""
-    rows = list(spheres.rows())
-    coordinates = list(view[:4]) + list(eye) + list(light[:3])
-    radii = [abs(row[3]) for row in rows if row[3]]
-    coordinates += [c for row in rows for c in row[:3]]
-    feature = min([0.01] + radii)
-    return max(map(abs, coordinates)) > FAR * feature
+    radii = spheres.numbers[3::SphereArray.FIELDS]
+    least = min(radii, default=inf)
+    feature = min(0.01, least if least > 0.0 else _least(radii))
+    farthest = max(map(abs, list(view[:4]) + list(eye) + list(light[:3])))
+    if farthest > FAR * feature:
+        return True
+    if spheres.moderate and TEXT_ABOVE <= FAR * feature:
+        return False  # (see MODERATE_LENGTH)
+    return any(_largest(column) > FAR * feature for column in _columns(spheres, 0, 3))
 
 
 def _colours_far(light, ambient, spheres):
     """Return True when a colour factor is beyond COLOUR_SPAN."""
-    factors = list(light[3:]) + list(ambient)
-    factors += [f for row in spheres.rows() for f in row[4:10]]
-    return any(f and not 1 / COLOUR_SPAN <= abs(f) <= COLOUR_SPAN for f in factors)
+    columns = [list(light[3:]) + list(ambient)]
+    if not spheres.moderate:  # (see MODERATE_LENGTH)
+        columns += _columns(spheres, 4, 10)
+    return any(_largest(column) > COLOUR_SPAN or _least(column) < 1 / COLOUR_SPAN
+               for column in columns)
+
+
+def _columns(spheres, first, last):
+    """Return the spheres' numbers first..last-1 (of the eleven of a scene
+    line), a column of floats each: scanned in C, the test is cheap for
+    any number of spheres."""
+    numbers, step = spheres.numbers, SphereArray.FIELDS
+    return [numbers[k::step] for k in range(first, last)]
+
+
+def _largest(column):
+    """Return the largest size among numbers (0 for none)."""
+    return max(map(abs, column), default=0.0)
+
+
+def _least(column):
+    """Return the least size among the numbers that are not 0 (inf for
+    none)."""
+    return min(filter(None, map(abs, column)), default=inf)
 
 
 def prepare(view, eye, light, ambient, spheres, texts=None):

@@ -87,7 +87,9 @@ def sphere_from_line(line):
 
 def sphere_numbers(line):
     """Return the eleven numbers of a scene line as a list of floats, or
-    None when the line is not exactly eleven finite numbers."""
+    None when the line is not exactly eleven finite numbers. The list is a
+    plain list for a moderate line (see exact.MODERATE_LENGTH), else one
+    with .words."""
     words = line.split()
     if (len(words) != SPHERE_FIELDS
             or commandline.NUMBERS_LINE.fullmatch(line) is None):
@@ -96,23 +98,28 @@ def sphere_numbers(line):
         numbers = [float(word) for word in words]
     except ValueError:  # such as "1e", "+-1" or "."
         return None
+    # A moderate line (exact.MODERATE_LENGTH): every number finite and under
+    # 2**20 in size (the hypotenuse is at least the largest size, inf for an
+    # inf), no exponent, not long.
+    if math.hypot(*numbers) < _TEXT_ABOVE and not ('e' in line or 'E' in line
+                                                   or len(line) > _MODERATE_LENGTH):
+        return numbers
     # Finite (1e400 overflows to inf; the characters allow no nan), and,
     # for exact.py, beyond what its doubles hold or not.
     largest, least = max(numbers), min(numbers)
     if not (largest < math.inf and least > -math.inf):
         return None
-    if ((largest >= _TEXT_ABOVE or least <= -_TEXT_ABOVE or 'e' in line or 'E' in line
-            or len(line) > 300) and exact.keeps_text(largest, least, numbers, line)):
-        return _Kept(numbers, words)  # (the test above is keeps_text's first)
-    return numbers
+    return _NotModerate(numbers, words if exact.keeps_text(largest, least, numbers, line)
+                        else None)
 
 
-_TEXT_ABOVE = exact.TEXT_ABOVE
+_TEXT_ABOVE, _MODERATE_LENGTH = exact.TEXT_ABOVE, exact.MODERATE_LENGTH
 
 
-class _Kept(list):
-    """The numbers of a scene line whose decimal words (.words) say more
-    than their doubles (see exact.keeps_text)."""
+class _NotModerate(list):
+    """The numbers of a scene line that is not moderate (see
+    exact.MODERATE_LENGTH), and .words: its decimal words where they say
+    more than its doubles (exact.keeps_text), else None."""
 
     def __init__(self, numbers, words):
         super().__init__(numbers)
@@ -178,7 +185,10 @@ def read_spheres(lines, warn):
         if numbers is None:
             warn('malformed sphere on line %d ... skipping' % number)
             continue
-        spheres.extend(numbers, getattr(numbers, 'words', None))
+        if type(numbers) is list:  # a moderate line
+            spheres.extend(numbers, None, True)
+        else:
+            spheres.extend(numbers, numbers.words)
         count += 1
         if count % _ROOM_EVERY == 0:
             render.check_room(count, more=True)  # not read on for ever

@@ -34,7 +34,7 @@ from collections import namedtuple
 from math import copysign, floor, inf, sqrt
 
 from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
-from collisions import (CANCELLATION, PLAIN_RANGE, cancels, exact_c, is_plain,
+from collisions import (CANCELLATION, PLAIN_RANGE, exact_c, is_plain,
                         nearest_root, on_surface)
 from culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
                      LightBuffer, ScreenBins, light_cone)
@@ -57,6 +57,7 @@ class SphereArray:
     def __init__(self, spheres=()):
         self.numbers = array('d')
         self.texts = {}  # index: the eleven words, for lines that keep them
+        self.moderate = True  # every sphere from a moderate line (exact.py)
         for sphere in spheres:
             self.append(sphere)
 
@@ -67,11 +68,13 @@ class SphereArray:
                      color.g, color.b, finish.ambient, finish.diffuse,
                      finish.specular, finish.roughness))
 
-    def extend(self, numbers, words=None):
+    def extend(self, numbers, words=None, moderate=False):
         """Add a sphere given as its eleven numbers, and the decimal words
-        they were read from where those may say more (see exact.py)."""
+        they were read from where those may say more; moderate: read from a
+        line that exact.MODERATE_LENGTH calls moderate."""
         if words is not None:
             self.texts[len(self)] = words
+        self.moderate = self.moderate and moderate
         self.numbers.extend(numbers)
 
     def __len__(self):
@@ -215,7 +218,8 @@ class ScenePlan:
                 else:
                     self.in_full.append((_sphere(numbers), shadow))
                 bounds.append((x, y, z, radius))
-                everywhere.append(not max(abs(x), abs(y), abs(z), abs(radius)) <= BOX_RANGE)
+                everywhere.append(not plain and not max(abs(x), abs(y), abs(z), abs(radius))
+                                  <= BOX_RANGE)
                 careful.append(not plain)
             self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
                                    self.primary, culls, everywhere, careful,
@@ -234,9 +238,12 @@ def _early_c(radius_squared):
     keeps the plain c. With K = CANCELLATION and u the unit roundoff, c's
     rounding gives f.f <= c/(1 - u) + radius**2, so cancels' K * (f.f +
     radius**2) stays below K (1 + u)**2 (c/(1 - u) + 2 radius**2), which
-    c exceeds once c (1 - 2K) > 2K (1 + 2**-20) radius**2."""
-    return max(AWAY_LEAST_C, 2.0 * CANCELLATION * (1.0 + 2.0 ** -20) * radius_squared
-               / (1.0 - 2.0 * CANCELLATION))
+    c exceeds once c (1 - 2K) > 2K (1 + 2**-20) radius**2 (_EARLY_C, two
+    roundings, far inside the 2**-20)."""
+    return max(AWAY_LEAST_C, _EARLY_C * radius_squared)
+
+
+_EARLY_C = 2.0 * CANCELLATION * (1.0 + 2.0 ** -20) / (1.0 - 2.0 * CANCELLATION)
 
 
 def _plain(x, y, z, radius):
@@ -334,7 +341,8 @@ def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
     fz = eye_point.z - z
     f_squared = fx * fx + fy * fy + fz * fz
     c = f_squared - radius_squared
-    if cancels(c, f_squared, radius_squared):  # as collisions._nearest_t
+    squares = f_squared + radius_squared
+    if not abs(c) > CANCELLATION * squares and squares < inf:  # collisions.cancels
         c = exact_c(Vector(fx, fy, fz), radius)
     primary = (fx, fy, fz, radius_squared, c, shading)
     return primary, shadow

@@ -1126,6 +1126,48 @@ class TestExact(unittest.TestCase):
                                  (settings.view, 0.0, settings.eye, settings.ambient,
                                   settings.light))
 
+    def test_moderate_lines_are_decided_as_a_full_scan_decides(self):
+        # read_spheres marks the lines it found moderate, and needs_preparing
+        # then leaves their colours and coordinates unscanned: it must
+        # decide as it does on the same numbers with nothing marked. The
+        # words straddle each bound: 2**20, a radius under 2**-10 (far
+        # against a coordinate of 2**20 - 1), 2**-200 written out in 61 and
+        # 62 characters, exponents, a subnormal.
+        tiny = '.' + '0' * 60 + '6'  # 6e-61, under 2**-200
+        words = ['0', '1', '-2.5', '0.01', '0.0009', '1048575', '-1048575', '1048576',
+                 '.' + '0' * 59 + '6', tiny, '1e-61', '3e5', '5e-324', '7E2']
+        short = words[:7]  # a line of these is moderate if short enough
+        rng = random.Random(20)
+        view, eye = commandline.DEFAULT_VIEW, commandline.DEFAULT_EYE
+        light, ambient = commandline.DEFAULT_LIGHT, commandline.DEFAULT_AMBIENT
+        outcomes, moderate_lines = set(), 0
+        for _ in range(case_count(400)):
+            pool = rng.choice((short, words))
+            lines = [' '.join(rng.choice(pool) for _ in range(11))
+                     for _ in range(rng.randint(1, 3))]
+            read = ray_caster.read_spheres(lines, self.fail)
+            for line in lines:
+                numbers = ray_caster.sphere_numbers(line)
+                if type(numbers) is list:
+                    moderate_lines += 1
+                    self.assertTrue(all(abs(n) < 2 ** 20 and (n == 0 or abs(n) >= 2 ** -200)
+                                        for n in numbers), line)
+            unmarked = render.SphereArray()
+            for row in read.rows():
+                unmarked.extend(row)
+            self.assertFalse(unmarked.moderate)
+            decided = exact.needs_preparing(view, eye, light, ambient, read)
+            self.assertEqual(decided,
+                             exact.needs_preparing(view, eye, light, ambient, unmarked))
+            outcomes.add((read.moderate, decided))
+        self.assertEqual(outcomes, {(True, True), (True, False), (False, True), (False, False)})
+        self.assertGreater(moderate_lines, 0)
+        # The shortest line that holds a number under 2**-200 unwritten
+        # with an exponent is longer than a moderate line may be.
+        shortest = ' '.join([tiny] + ['1'] * 10)
+        self.assertEqual(len(shortest), exact.MODERATE_LENGTH + 2)
+        self.assertIsNot(type(ray_caster.sphere_numbers(shortest)), list)
+
     def test_moving_to_the_eye_is_exact(self):
         # 1e30 + 1 is read as the double 1e30, but its text is kept: moved
         # to the eye at 1e30, the sphere is at 1, exactly; the view plane
