@@ -1093,8 +1093,26 @@ def load_tests(loader, tests, pattern):
 
 UNIT_ONLY = False
 
+
+def _named_in_system_tests(argv):
+    """Return argv with each test name that system_tests.py holds (python
+    tests.py TestExact) written as system_tests.TestExact, importing it."""
+    global system_tests
+    named = []
+    for index, word in enumerate(argv):
+        follows_option = index > 1 and argv[index - 1] in ('-k', '--durations')
+        head = word.split('.')[0]
+        if index and not word.startswith('-') and not follows_option and head not in globals():
+            sys.modules.setdefault('tests', sys.modules[__name__])
+            import system_tests
+            if hasattr(system_tests, head):
+                word = 'system_tests.' + word
+        named.append(word)
+    return named
+
+
 if __name__ == '__main__':
     if '--unit' in sys.argv[1:]:
         sys.argv.remove('--unit')
         UNIT_ONLY = True
-    unittest.main()
+    unittest.main(argv=_named_in_system_tests(sys.argv))
