@@ -11,13 +11,14 @@ spreads blocks of rows over forked worker processes.
 
 The fast path differs from cast_ray in one way only: it leaves out work
 that provably changes no pixel (the spheres culling.py rules out, the
-highlight where there is none, the shadow test of a point's own sphere
-where own_clearance shows it cannot hit). Where a colour could overflow
-into nan (inf * 0), the pixel is handed to cast_ray itself.
+highlight where there is none, the rest of a shadow test whose ray leaves
+a sphere from outside). Where a colour could overflow into nan (inf * 0),
+and where a sphere's or the eye's numbers are beyond plain ones
+(collisions.PLAIN_RANGE), the pixel is handed to cast_ray itself.
 
-Ranges: any finite scene. Culling is used where culling.within_culling_range
-holds (coordinates and radii within 1e75, the eye off the view plane), the
-own-sphere clearance for spheres within 1e9; elsewhere every ray tries
+Ranges: any finite scene. Screen boxes are used for spheres within
+culling.BOX_RANGE, the light buffer, cones and early out for plain
+spheres, eye, view and light (see ScenePlan); elsewhere every ray tries
 every sphere, as cast_ray does.
 
 Key: d = (dx, dy, dz) is a primary ray's direction, f = origin - centre, a,

@@ -237,8 +237,7 @@ class TestRender(unittest.TestCase):
         # primary ray reaches (behind the eye), specular 0 (no highlight
         # computed), roughness 0, radius 0, few spheres (no light buffer),
         # many (light buffer), the shadow early out and the own sphere's
-        # clearance (every lit point; test_own_clearance_holds_where_it_is_used
-        # tries the clearance near its bounds).
+        # shadow test (every lit point).
         scenes = {
             'behind the eye': ['0 0 -30 3 1 0 0 0.2 0.4 0.5 0.05',
                                '0 0 5 3 0 1 0 0.2 0.4 0.5 0.05'],
@@ -1070,9 +1069,9 @@ class TestExact(unittest.TestCase):
     def test_what_doubles_cannot_resolve(self):
         # README's table: each limit scene's pixels off and largest channel
         # difference, at most.
-        measured = {'unit sphere from 1e12': (0, 0), 'unit sphere from 1e13': (40, 1),
-                    'unit sphere from 1e14': (220, 8), 'unit sphere from 1e15': (500, 50),
-                    'radius 1e-7 from 1': (0, 0), 'radius 1e-8 from 1': (2, 255)}
+        measured = {'unit sphere from 1e12': (0, 0), 'unit sphere from 1e13': (36, 1),
+                    'unit sphere from 1e14': (209, 7), 'unit sphere from 1e15': (485, 44),
+                    'radius 1e-7 from 1': (0, 0), 'radius 1e-8 from 1': (1, 245)}
         self.assertEqual(set(measured), set(families.LIMITS))
         for name, scene in families.LIMITS.items():
             with self.subTest(name=name):

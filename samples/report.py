@@ -1,23 +1,29 @@
 """Error against run time: what accuracy each rendering path buys at what
-cost, on the course scenes and on stiff scenes.
+cost, on the course scenes and on stiff ones.
 
-    python samples/report.py
+    python samples/report.py            # the table, and error_against_time.svg
+    python samples/report.py --quick    # the stiff scenes only
 
-For each scene it prints the spheres, pixels, seconds and the error of the
-image against a trusted reference: pixels that differ and the largest
-channel difference. The reference is the course's own image where there is
-one, and elsewhere the exact image: the teaching functions run on
-decimal.Decimal at 50 digits. Three paths are timed:
-- fast: the renderer ray_caster.py uses (all cores);
-- teaching: cast_ray, one Point and Vector at a time, in floats;
-- exact: the teaching functions on 50-digit decimals;
-- textbook: for contrast, the teaching path with the textbook quadratic
-  (B*B - 4AC and (-B -+ sqrt)/2A) in place of the stable intersection.
-The slow paths run only where they finish in seconds.
+For each scene it prints the spheres and pixels, and for each path the
+error of its image against a trusted reference (pixels that differ and the
+largest channel difference) and its seconds. The reference is the course's own image where
+there is one, else the exact image of samples/exact_reference.py (decimal
+arithmetic at the digits its numbers need, given in the table; rendered
+again with 100 digits more, which must change nothing). The paths:
+- fast: what ray_caster.py does, from the scene's text (exact.py's
+  preparation where it applies, then the fast renderer, one process);
+- teaching: cast_ray, one Point and Vector at a time, on the same
+  prepared doubles;
+- exact: the exact reference itself;
+- textbook: for contrast, the scene read as plain doubles (no
+  preparation) and cast_ray with the assignment's textbook quadratic
+  (B*B - 4AC, (-B -+ sqrt)/2A) in place of the stable intersection.
+The picture, error_against_time.svg beside this script, puts each scene
+and path at its seconds (across) and its pixels off (up).
 """
 
-import decimal
 import io
+import math
 import os
 import platform
 import sys
@@ -26,73 +32,94 @@ import time
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLES = os.path.join(ROOT, 'samples')
 sys.path.insert(0, ROOT)
+sys.path.insert(0, SAMPLES)
 
 import cast  # noqa: E402  (after the path is set)
 import collisions  # noqa: E402
 import commandline  # noqa: E402
+import exact  # noqa: E402
+import exact_reference  # noqa: E402
+import families  # noqa: E402
+import image  # noqa: E402
 import ray_caster  # noqa: E402
-import render as fast_renderer  # noqa: E402
-from data import Color, Finish, Light, Point, Sphere  # noqa: E402
+import render  # noqa: E402
+from data import Color, Light, Point  # noqa: E402
 
-SMALL = '-view 0.05859357 0.44921857 2.03125 2.421875 20 20'
-TELEPHOTO = '-view -2 2 -1.5 1.5 64 48'
-MOVED = ('-eye 1e9 1e9 -14 -view 999999990 1000000010 999999992.5 1000000007.5 '
-         '64 48 -light 999999900 1000000100 -100 1.5 1.5 1.5')
+PATHS = ('fast', 'teaching', 'exact', 'textbook')
+SMALL = '-view 0.05859357 0.44921857 2.03125 2.421875 20 20'.split()
+PICTURE = os.path.join(SAMPLES, 'error_against_time.svg')
 
-# Each row: a label, the scene, its flags, the reference image (None: the
-# exact image) and the paths to time.
-SCENES = [
+# The course scenes with a course image: label, scene file, flags, image,
+# paths (the slow ones only where they take seconds).
+COURSE = [
     ('sphere, light and ambient', 'sphere.in',
-     '-light -100 100 -100 0.8 1.5 0.8 -ambient 0.2 1.0 0.2',
-     'sphere_light_ambient.ppm', ('fast', 'teaching')),
-    ('part 5', 'casting_test/part5.in', '', 'casting_test/part5.ppm',
-     ('fast', 'teaching')),
-    ('part 5, small view', 'casting_test/part5.in', SMALL,
-     'casting_test/part5_small.ppm', ('fast', 'teaching', 'exact', 'textbook')),
-    ('sphere (independent image)', 'sphere.in', '', 'independent/sphere.ppm',
+     '-light -100 100 -100 0.8 1.5 0.8 -ambient 0.2 1.0 0.2'.split(),
+     'sphere_light_ambient.ppm', PATHS),
+    ('part 5', 'casting_test/part5.in', [], 'casting_test/part5.ppm', PATHS),
+    ('part 5, small view', 'casting_test/part5.in', SMALL, 'casting_test/part5_small.ppm',
+     PATHS),
+    ('sphere (independent image)', 'sphere.in', [], 'independent/sphere.ppm', PATHS),
+    ('bunny_small (independent image)', 'bunny_small.in', [], 'independent/bunny_small.ppm',
      ('fast',)),
-    ('bunny_small (independent image)', 'bunny_small.in', '',
-     'independent/bunny_small.ppm', ('fast',)),
-    ('unit sphere from 1e7', 'stiff/unit_sphere.in', '-eye 0 0 -1e7 ' + TELEPHOTO,
-     None, ('fast', 'teaching', 'exact', 'textbook')),
-    ('unit sphere from 1e8', 'stiff/unit_sphere.in', '-eye 0 0 -1e8 ' + TELEPHOTO,
-     None, ('fast', 'teaching', 'exact', 'textbook')),
-    ('unit sphere from 1e12', 'stiff/unit_sphere.in', '-eye 0 0 -1e12 ' + TELEPHOTO,
-     None, ('fast', 'teaching', 'exact')),
-    ('part 5 moved by 1e9', 'stiff/part5_moved_1e9.in', MOVED, None,
-     ('fast', 'teaching', 'exact')),
 ]
 
 
-def scene_arguments(scene, flags):
-    """Return the cast_all_rays arguments (floats) for a scene and flags."""
-    settings = commandline.parse_arguments([os.path.join(SAMPLES, scene)]
-                                           + flags.split())
-    spheres = ray_caster.load_scene(settings.filename, print)
+def scene_of_text(lines, argv):
+    """Return (settings, spheres) for scene lines and flags, as
+    ray_caster.py reads them."""
+    settings = commandline.parse_arguments(['scene.in'] + argv)
+    return settings, ray_caster.read_spheres(lines, print)
+
+
+def course_text_scene(lines, argv):
+    """Return a course scene's (view, eye, spheres, ambient, light) as the
+    decimal words read (a default's as its double's repr), for
+    exact_reference.exact_image."""
+    settings = commandline.parse_arguments(['scene.in'] + argv)
+
+    def words(name):
+        values = getattr(settings, name)
+        texts = settings.texts.get(name) or [None] * len(values)
+        return tuple(repr(value) if text is None else text for value, text in zip(values, texts))
+    view = words('view')[:4] + tuple(settings.view[4:])
+    return (view, words('eye'), [line.split() for line in lines if line.split()],
+            words('ambient'), words('light'))
+
+
+def plain_arguments(settings, spheres):
+    """Return cast_all_rays' arguments for the scene as read (doubles)."""
     x, y, z, r, g, b = settings.light
-    return (settings.view + (Point(*settings.eye), spheres,
-                             Color(*settings.ambient),
-                             Light(Point(x, y, z), Color(r, g, b))))
+    return settings.view + (Point(*settings.eye), list(spheres),
+                            Color(*settings.ambient), Light(Point(x, y, z), Color(r, g, b)))
 
 
-def exact(value):
-    """Return a float of the scene as the Decimal of its shortest repr (the
-    number as written in the file or on the command line)."""
-    return decimal.Decimal(repr(value))
-
-
-def decimal_arguments(arguments):
-    """Return the cast_all_rays arguments in Decimals."""
-    min_x, max_x, min_y, max_y, width, height, eye, spheres, color, light = arguments
-    point = lambda p: Point(exact(p.x), exact(p.y), exact(p.z))  # noqa: E731
-    colour = lambda c: Color(exact(c.r), exact(c.g), exact(c.b))  # noqa: E731
-    scene = [Sphere(point(s.center), exact(s.radius), colour(s.color),
-                    Finish(exact(s.finish.ambient), exact(s.finish.diffuse),
-                           exact(s.finish.specular), exact(s.finish.roughness)))
-             for s in spheres]
-    return (exact(min_x), exact(max_x), exact(min_y), exact(max_y), width,
-            height, point(eye), scene, colour(color),
-            Light(point(light.pt), colour(light.color)))
+def render_path(path, settings, spheres, text_scene):
+    """Return (P3 text, seconds) of the scene rendered by path."""
+    start = time.perf_counter()
+    if path == 'exact':
+        text = exact_reference.exact_image(*text_scene)
+    elif path == 'textbook':
+        stable = collisions.sphere_intersection_t
+        collisions.sphere_intersection_t = textbook_t
+        try:
+            out = io.StringIO()
+            cast.cast_all_rays(*plain_arguments(settings, spheres), out)
+            text = out.getvalue()
+        finally:
+            collisions.sphere_intersection_t = stable
+    else:
+        scene = exact.prepare(settings.view, settings.eye, settings.light,
+                              settings.ambient, spheres, settings.texts)
+        x, y, z, r, g, b = scene.light
+        args = scene.view + (Point(*scene.eye), scene.spheres, Color(*scene.ambient),
+                             Light(Point(x, y, z), Color(r, g, b)))
+        if path == 'fast':
+            text = render.image_text(render.ScenePlan(*args, plane_z=scene.plane_z), 1)
+        else:
+            rows = cast.cast_rows(*args[:7], list(scene.spheres), *args[8:],
+                                  plane_z=scene.plane_z)
+            text = image.p3_header(*scene.view[4:]) + ''.join(map(image.row_text, rows))
+    return text, time.perf_counter() - start
 
 
 def textbook_t(ray, sphere):
@@ -102,9 +129,9 @@ def textbook_t(ray, sphere):
     fx, fy, fz = f.x - center.x, f.y - center.y, f.z - center.z
     a = d.x * d.x + d.y * d.y + d.z * d.z
     b = 2 * (fx * d.x + fy * d.y + fz * d.z)
-    c = (fx * fx + fy * fy + fz * fz) - sphere.radius ** 2
+    c = (fx * fx + fy * fy + fz * fz) - sphere.radius * sphere.radius
     discriminant = b * b - 4 * a * c
-    if discriminant < 0:
+    if not a > 0 or discriminant < 0:
         return None
     root = discriminant ** 0.5
     for t in ((-b - root) / (2 * a), (-b + root) / (2 * a)):
@@ -113,66 +140,119 @@ def textbook_t(ray, sphere):
     return None
 
 
-def render(arguments, path):
-    """Return (P3 text, seconds) of the scene rendered by path."""
-    out = io.StringIO()
-    start = time.perf_counter()
-    if path == 'textbook':
-        stable = collisions.sphere_intersection_t
-        collisions.sphere_intersection_t = textbook_t
-        try:
-            cast.cast_all_rays(*arguments, out)
-        finally:
-            collisions.sphere_intersection_t = stable
-    elif path == 'exact':
-        with decimal.localcontext() as context:
-            context.prec = 50
-            cast.cast_all_rays(*decimal_arguments(arguments), out)
-    elif path == 'teaching':
-        cast.cast_all_rays(*arguments, out)
-    else:
-        out.write(fast_renderer.image_text(fast_renderer.ScenePlan(*arguments)))
-    return out.getvalue(), time.perf_counter() - start
-
-
-def difference(image, reference):
+def difference(image_text, reference):
     """Return (pixels that differ, largest channel difference)."""
-    a, b = image.split()[4:], reference.split()[4:]
+    a, b = image_text.split()[4:], reference.split()[4:]
     channels = [abs(int(x) - int(y)) for x, y in zip(a, b)]
     pixels = sum(1 for i in range(0, len(channels), 3) if any(channels[i:i + 3]))
     return pixels, max(channels, default=0)
 
 
+def scenes(quick):
+    """Yield (label, lines, flags, reference file or None, paths, text
+    scene or None) for every scene of the report."""
+    if not quick:
+        for label, name, flags, reference, paths in COURSE:
+            with open(os.path.join(SAMPLES, name)) as stream:
+                lines = stream.read().splitlines()
+            yield label, lines, flags, reference, paths, course_text_scene(lines, flags)
+    for group in (families.FAMILIES, families.LIMITS):
+        for label, text_scene in group.items():
+            argv, lines = families.scene_arguments(text_scene)
+            yield label, lines, argv, None, PATHS, text_scene
+
+
 def main():
+    quick = '--quick' in sys.argv[1:]
     print('Machine: %s, %d cores, Python %s\n'
           % (platform.machine(), os.cpu_count() or 1, platform.python_version()))
-    print('| scene | reference | spheres | pixels | path | seconds '
-          '| pixels that differ | largest difference |')
-    print('|---|---|---|---|---|---|---|---|')
-    for label, scene, flags, reference, paths in SCENES:
-        arguments = scene_arguments(scene, flags)
-        images = {}
-        for path in paths:
-            try:
-                images[path] = render(arguments, path)
-            except ArithmeticError as error:  # the textbook formula, far away
-                images[path] = (None, type(error).__name__)
+    print('Each path: pixels that differ / largest channel difference, seconds.\n')
+    print('| scene | reference | spheres | pixels | %s |' % ' | '.join(PATHS))
+    print('|---|---|---|---|%s' % ('---|' * len(PATHS)))
+    points = []
+    for label, lines, argv, reference, paths, text_scene in scenes(quick):
+        settings, spheres = scene_of_text(lines, argv)
+        pixels = settings.view[4] * settings.view[5]
+        images = {path: render_path(path, settings, spheres, text_scene) for path in paths}
         if reference is None:
-            trusted, source = images['exact'][0], 'exact (50 digits)'
+            trusted = images['exact'][0]
+            digits = exact_reference.precision(*text_scene[:3], text_scene[4])
+            more = exact_reference.exact_image(*text_scene, digits=digits + 100)
+            unsettled = '' if more == trusted else ' (MORE DIGITS DIFFER)'
+            source = 'exact, %d digits%s' % (digits, unsettled)
         else:
             with open(os.path.join(SAMPLES, reference)) as stream:
                 trusted, source = stream.read(), reference
-        for path in paths:
-            image, seconds = images[path]
-            if image is None:
-                print('| %s | %s | %d | %d | %s | fails: %s | | |'
-                      % (label, source, len(arguments[7]),
-                         arguments[4] * arguments[5], path, seconds))
+        cells = []
+        for path in PATHS:
+            if path not in images:
+                cells.append('')
                 continue
-            pixels, largest = difference(image, trusted)
-            print('| %s | %s | %d | %d | %s | %.3f | %d | %d |'
-                  % (label, source, len(arguments[7]),
-                     arguments[4] * arguments[5], path, seconds, pixels, largest))
+            text, seconds = images[path]
+            off, largest = difference(text, trusted)
+            points.append((label, path, seconds, off))
+            cells.append('%d / %d, %.3f s' % (off, largest, seconds))
+        print('| %s | %s | %d | %d | %s |'
+              % (label, source, len(spheres), pixels, ' | '.join(cells)))
+    with open(PICTURE, 'w') as out:
+        out.write(svg(points))
+    print('\nThe picture: %s' % os.path.relpath(PICTURE, ROOT))
+
+
+# ---------------------------------------------------------------- the picture
+
+COLOURS = {'fast': '#1f6fd1', 'teaching': '#2a9d3f', 'exact': '#7a3fb0',
+           'textbook': '#d1461f'}
+WIDTH, HEIGHT, LEFT, BOTTOM = 720, 440, 70, 50
+
+
+def svg(points):
+    """Return an SVG picture of points (label, path, seconds, pixels off):
+    seconds across on a log scale, pixels off up (0 at the foot, then a log
+    scale from 1 to the most), a mark a point, coloured by path."""
+    seconds = [s for _, _, s, _ in points]
+    most = max([off for _, _, _, off in points] + [10])
+    low = math.floor(math.log10(max(min(seconds), 1e-4)))
+    high = math.ceil(math.log10(max(seconds)))
+
+    def across(s):
+        return LEFT + (WIDTH - LEFT - 20) * (math.log10(max(s, 10 ** low)) - low) / (high - low)
+
+    def up(off):
+        rise = 0.0 if off == 0 else 0.08 + 0.92 * math.log10(off) / math.log10(most)
+        return HEIGHT - BOTTOM - (HEIGHT - BOTTOM - 30) * rise
+
+    parts = ['<svg xmlns="http://www.w3.org/2000/svg" width="%d" height="%d" '
+             'font-family="sans-serif" font-size="12">' % (WIDTH, HEIGHT),
+             '<rect width="100%" height="100%" fill="white"/>',
+             '<text x="%d" y="18" font-size="14">Pixels off against the exact image, '
+             'and seconds, for each scene and path</text>' % LEFT]
+    for power in range(low, high + 1):
+        x = across(10 ** power)
+        parts.append('<line x1="%.1f" y1="30" x2="%.1f" y2="%d" stroke="#ddd"/>'
+                     % (x, x, HEIGHT - BOTTOM))
+        parts.append('<text x="%.1f" y="%d" text-anchor="middle">1e%d s</text>'
+                     % (x, HEIGHT - BOTTOM + 16, power))
+    for off in [0] + [10 ** k for k in range(int(math.log10(most)) + 1)] + [most]:
+        y = up(off)
+        parts.append('<line x1="%d" y1="%.1f" x2="%d" y2="%.1f" stroke="#ddd"/>'
+                     % (LEFT, y, WIDTH - 20, y))
+        parts.append('<text x="%d" y="%.1f" text-anchor="end">%d</text>' % (LEFT - 6, y + 4, off))
+    for label, path, s, off in points:
+        parts.append('<circle cx="%.1f" cy="%.1f" r="4" fill="%s" fill-opacity="0.75">'
+                     '<title>%s, %s: %d pixels off, %.3f s</title></circle>'
+                     % (across(s), up(off), COLOURS[path], _escaped(label), path, off, s))
+    for number, path in enumerate(PATHS):
+        x = LEFT + 10 + 120 * number
+        parts.append('<circle cx="%d" cy="%d" r="5" fill="%s"/>' % (x, HEIGHT - 14, COLOURS[path]))
+        parts.append('<text x="%d" y="%d">%s</text>' % (x + 9, HEIGHT - 10, path))
+    parts.append('</svg>\n')
+    return '\n'.join(parts)
+
+
+def _escaped(text):
+    """Return text with &, < and > escaped for XML."""
+    return text.replace('&', '&amp;').replace('<', '&lt;').replace('>', '&gt;')
 
 
 if __name__ == '__main__':
