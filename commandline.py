@@ -79,6 +79,9 @@ FLAGS = {
 }
 
 HELP_FLAGS = ('-h', '--help')
+EXPLAIN_FLAG = '--explain'
+EXPLAIN_USAGE = ('usage: python ray_caster.py <filename> [flags] --explain COLUMN ROW '
+                 '(whole numbers from 0, 0 0 the top left pixel)')
 COMPARE_FLAG = '--compare'
 COMPARE_USAGE = ('usage: python ray_caster.py --compare <a.ppm> <b.ppm> '
                  '[-o difference.png]')
@@ -86,6 +89,7 @@ COMPARE_USAGE = ('usage: python ray_caster.py --compare <a.ppm> <b.ppm> '
 # flags, the compare mode's line and the help's.
 FULL_USAGE = '\n'.join([
     USAGE + ' [-o FILE] [-j N] [-q]',
+    EXPLAIN_USAGE.replace('usage:', '      ').split(' (')[0],
     COMPARE_USAGE.replace('usage:', '      '),
     '       python ray_caster.py --help'])
 
@@ -114,6 +118,8 @@ the image: image.ppm (P3) by default.
 A missing or bad value takes its default; the flags may come in any order.
 Lines of the scene file that are not eleven numbers are reported and skipped.
 
+  --explain COLUMN ROW  print how the pixel is made, step by step, with the
+                        numbers (0 0 is the top left); no image is written
   --compare a.ppm b.ppm compare two PPM images (P3 or P6): size, pixels that
                         differ, largest channel difference; -o writes a
                         picture of where they differ
@@ -142,7 +148,7 @@ class Settings:
     that were ignored or values that took their defaults."""
 
     __slots__ = ('mode', 'filename', 'eye', 'view', 'light', 'ambient', 'jobs',
-                 'output', 'quiet', 'compare', 'warnings', 'texts')
+                 'output', 'quiet', 'compare', 'explain', 'warnings', 'texts')
 
     def __init__(self, mode, filename=None):
         self.mode = mode
@@ -155,6 +161,7 @@ class Settings:
         self.output = DEFAULT_OUTPUT
         self.quiet = False
         self.compare = None
+        self.explain = None  # (column, row) in the explain mode
         self.warnings = []
         self.texts = {}  # attribute: the decimal words of its values
 
@@ -235,13 +242,42 @@ def parse_arguments(argv):
     if COMPARE_FLAG in argv:
         raise UsageError('--compare comes first: %s'
                          % COMPARE_USAGE[len('usage: '):])
-    settings = Settings('render', argv[0])
+    argv, pixel = _explained_pixel(argv)
+    settings = Settings('render' if pixel is None else 'explain', argv[0])
     _read_flags(settings, argv, 1)
     width, height = settings.view[4:]
     if width * height > MAX_PIXELS:
         raise UsageError('a view of %d x %d pixels is over the limit of %s '
                          'pixels' % (width, height, format(MAX_PIXELS, ',')))
+    if pixel is not None:
+        column, row = pixel
+        if column >= width or row >= height:
+            raise UsageError('--explain %d %d: the image is %d x %d, so the column is '
+                             '0..%d and the row 0..%d'
+                             % (column, row, width, height, width - 1, height - 1))
+        settings.explain = pixel
     return settings
+
+
+def _explained_pixel(argv):
+    """Return argv without --explain and its two words, and the (column,
+    row) they give (None without --explain); raise UsageError when they
+    are not two whole numbers from 0."""
+    if EXPLAIN_FLAG not in argv:
+        return argv, None
+    at = argv.index(EXPLAIN_FLAG)
+    pixel = tuple(parse_index(word) for word in argv[at + 1:at + 3])
+    if len(pixel) < 2 or None in pixel or EXPLAIN_FLAG in argv[at + 3:] or at == 0:
+        raise UsageError(EXPLAIN_USAGE)
+    return argv[:at] + argv[at + 3:], pixel
+
+
+def parse_index(text):
+    """Return text as an int >= 0 when it is a whole number, else None."""
+    value = parse_number(text)
+    if value is None or value < 0 or value != math.floor(value):
+        return None
+    return int(value)
 
 
 def _read_flags(settings, argv, index, only=None):

@@ -492,8 +492,9 @@ def compare_images(settings, say, warn):
     first, second = settings.compare
 
     def report(column, row, pixel, other):
-        if not say('(%d, %d): %s has %d %d %d, %s has %d %d %d'
-                   % ((column, row, shown(first)) + pixel + (shown(second),) + other)):
+        if not say('(%d, %d): %s has %d %d %d, %s has %d %d %d   [--explain %d %d]'
+                   % ((column, row, shown(first)) + pixel + (shown(second),) + other
+                      + (column, row))):
             raise _Unreported()
 
     try:
@@ -528,6 +529,9 @@ def compare_images(settings, say, warn):
         summary = ('%d x %d: %d pixel%s, largest channel difference %d'
                    % (a.width, a.height, pixels,
                       ' differs' if pixels == 1 else 's differ', largest))
+    if pixels:
+        summary += ('\nhow the renderer makes a pixel, step by step: python ray_caster.py '
+                    '<scene> [flags that made the image] --explain COLUMN ROW')
     if not say(summary):
         return EXIT_USAGE
     return EXIT_OK if pixels == 0 else EXIT_ERROR
@@ -544,6 +548,20 @@ def _refuse_overwriting(output, inputs):
 
 
 # ---------------------------------------------------------------- main
+
+def explain_pixel(settings, spheres, say):
+    """Say how the pixel settings.explain of the scene is made, step by
+    step (explain.py), from the scene as the renderers take it; return the
+    exit code."""
+    import explain  # only this mode needs it (every run compiles what it imports)
+    rebuilt = exact.needs_preparing(settings.view, settings.eye, settings.light,
+                                    settings.ambient, spheres)
+    scene = exact.prepare(settings.view, settings.eye, settings.light,
+                          settings.ambient, spheres, settings.texts)
+    column, row = settings.explain
+    lines = explain.explain_pixel(scene, column, row, rebuilt)
+    return EXIT_OK if say('\n'.join(lines)) else EXIT_ERROR
+
 
 def run(argv, warn):
     """Do what argv asks; return the exit code."""
@@ -565,6 +583,8 @@ def run(argv, warn):
         if not spheres:
             warn('ray_caster: %s holds no spheres; the image is all background'
                  % settings.filename)
+        if settings.mode == 'explain':
+            return explain_pixel(settings, spheres, say)
         render_image(settings, spheres, warn)
     except RayCasterError as error:
         warn('ray_caster: %s' % error)
