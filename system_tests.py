@@ -2145,10 +2145,13 @@ class TestExplain(unittest.TestCase):
                                  (2, commandline.EXPLAIN_USAGE + '\n'))
 
     def test_no_image_is_written(self):
-        with in_temporary_directory():
-            code, errors = run_main([sample('sphere.in'), '--explain', '1', '1'])
-            self.assertEqual((code, errors), (0, ''))
-            self.assertEqual(os.listdir('.'), [])
+        out, errors = io.StringIO(), io.StringIO()
+        with in_temporary_directory(), contextlib.redirect_stdout(out), \
+                contextlib.redirect_stderr(errors):
+            code = ray_caster.main([sample('sphere.in'), '--explain', '1', '1'])
+            written = os.listdir('.')
+        self.assertEqual((code, errors.getvalue(), written), (0, '', []))
+        self.assertTrue(out.getvalue().startswith('Pixel (1, 1): column 1 of 0..511,'))
 
     def explain(self, *argv):
         """Return (exit code, standard output and error) of ray_caster.main."""
