@@ -1108,6 +1108,21 @@ class TestExact(unittest.TestCase):
                 self.assertEqual(exact_reference.exact_image(*scene).encode(),
                                  read_bytes(sample('casting_test', name)))
 
+    def test_the_reference_gives_the_grading_images(self):
+        # grade.py's images of sphere.in at 64x48 (samples/grading/) are
+        # the exact renderer's, from the scene file's text.
+        with open(sample('sphere.in')) as stream:
+            spheres = [line.split() for line in stream if line.strip()]
+        view = ('-10', '10', '-7.5', '7.5', 64, 48)
+        for name, ambient, light in (
+                ('sphere_64x48.ppm', families.AMBIENT, families.LIGHT),
+                ('sphere_light_ambient_64x48.ppm', ('0.2', '1.0', '0.2'),
+                 ('-100', '100', '-100', '0.8', '1.5', '0.8'))):
+            with self.subTest(name=name):
+                scene = (view, families.EYE, spheres, ambient, light)
+                self.assertEqual(exact_reference.exact_image(*scene).encode(),
+                                 read_bytes(sample('grading', name)))
+
     def test_the_course_scenes_are_read_as_they_are(self):
         # No course scene calls for preparing: each is rendered from the
         # doubles as read, its SphereArray the very one read.
