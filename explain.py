@@ -9,7 +9,7 @@ shadow test (and the sphere that blocks), the diffuse and specular terms,
 the colour, and the three integers the image holds for the pixel. It
 follows cast.cast_ray step by step, through the same teaching functions in
 the same order, so that its colour is cast_ray's to the last bit and its
-integers are the renderer's bytes (tests.py checks every pixel of small
+integers are the renderer's bytes (a test checks every pixel of small
 images). Numbers are printed as Python prints them (repr): the shortest
 text that reads back as the same double.
 

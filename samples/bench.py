@@ -2,6 +2,7 @@
 
     python samples/bench.py            # everything (about two minutes)
     python samples/bench.py --quick    # one repetition, no 4096x3072 run
+    python samples/bench.py --class [N]  # grade.py on a class of N students (100)
 
 Prints three Markdown tables:
 1. whole processes at the default 512x384: `python ray_caster.py SCENE` for
@@ -13,13 +14,17 @@ Prints three Markdown tables:
    (compiling the spheres, screen bins, light buffer: linear in the spheres)
    and casting the rays timed apart;
 3. peak memory of a 4096x3072 render of sphere.in.
+With --class, instead: grade.py on a class folder of N correct students
+(copies of this project's modules), one whole process, every core.
 Each time is the median of the repetitions. Nothing here is asserted: the
 numbers are for reading (README keeps a copy with the machine named).
 """
 
+import csv
 import os
 import platform
 import random
+import shutil
 import statistics
 import subprocess
 import sys
@@ -163,7 +168,39 @@ def memory_table(directory):
     print('| sphere.in at 4096x3072 | %.1f | %.0f MB |' % (seconds, peak))
 
 
+def class_table(directory, students):
+    """Time grade.py on a class of that many students, each a copy of
+    this project's modules."""
+    names = [name for name in os.listdir(ROOT) if name.endswith('.py')]
+    folder = os.path.join(directory, 'class')
+    for number in range(students):
+        student = os.path.join(folder, 'student%03d' % number)
+        os.makedirs(student)
+        for name in names:
+            shutil.copyfile(os.path.join(ROOT, name), os.path.join(student, name))
+    grades = os.path.join(directory, 'grades')
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, os.path.join(ROOT, 'grade.py'), folder,
+                           '-o', grades], stdout=subprocess.PIPE, universal_newlines=True)
+    seconds = time.perf_counter() - start
+    last = done.stdout.strip().splitlines()[-1].split(';')[0]
+    print('| students | checks each | seconds | seconds a student | the grader said |')
+    print('|---|---|---|---|---|')
+    with open(os.path.join(grades, 'gradebook.csv'), newline='') as book:
+        checks = len(next(csv.reader(book))) - 3  # student, passed, checks
+    each = seconds / students
+    print('| %d | %d | %.0f | %.2f | %s |' % (students, checks, seconds, each, last))
+
+
 def main():
+    if '--class' in sys.argv[1:]:
+        after = sys.argv[sys.argv.index('--class') + 1:]
+        students = int(after[0]) if after and after[0].isdigit() else 100
+        print('Machine: %s, %d cores, Python %s\n'
+              % (platform.machine(), os.cpu_count() or 1, platform.python_version()))
+        with tempfile.TemporaryDirectory() as directory:
+            class_table(directory, students)
+        return
     quick = '--quick' in sys.argv[1:]
     repeat = 1 if quick else 3
     print('Machine: %s, %d cores, Python %s\n'
