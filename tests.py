@@ -1128,8 +1128,8 @@ class TestContract(unittest.TestCase):
 
     def test_a_module_that_will_not_import_is_an_error(self):
         with unittest.mock.patch('importlib.import_module',
-                                 side_effect=SyntaxError('invalid syntax', ('cast.py', 3, 1,
-                                                                            'print "x"'))):
+                                 side_effect=SyntaxError('invalid syntax', ('cast.py', 3, 7,
+                                                                            'def f(:'))):
             verdict, detail, _ = contract.run_check(
                 next(c for c in contract.CHECKS if c.part == '1'), contract.Student(HERE),
                 SAMPLES)
