@@ -2521,7 +2521,12 @@ class TestGrade(unittest.TestCase):
                 self.assertTrue(wait_for_child(process))
                 started = children(process.pid)
                 process.send_signal(signum)
-                _, errors = process.communicate(timeout=60)
+                try:
+                    _, errors = process.communicate(timeout=60)
+                except subprocess.TimeoutExpired:
+                    process.kill()  # its checks end at their CPU limit
+                    process.communicate()
+                    self.fail('grade.py still runs a minute after the signal')
                 self.assertEqual((process.returncode, errors),
                                  (code, ('grade: %s\n' % said).encode()))
                 self.assertEqual(os.listdir(scratch), [])
