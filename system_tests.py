@@ -61,6 +61,31 @@ EXPLAIN_HINT = ('how the renderer makes a pixel, step by step: python ray_caster
                 '<scene> [flags that made the image] --explain COLUMN ROW\n')
 
 
+# The signal tests signal the programs they start, which keep a signal
+# their caller ignores (as under nohup): the suite, started with one
+# ignored (a background job of a script), passes the ignoring on. For the
+# suite's length it takes those signals itself, doing nothing, and its
+# programs start with the default (an exec keeps an ignored signal, not a
+# handler).
+_INHERITED = {}
+
+
+def _passed_over(signum, frame):
+    """A signal the suite's caller ignores: still ignored."""
+
+
+def setUpModule():
+    for signum in render.ENDING_SIGNALS:
+        if signal.getsignal(signum) == signal.SIG_IGN:
+            _INHERITED[signum] = signal.signal(signum, _passed_over)
+
+
+def tearDownModule():
+    for signum, handler in _INHERITED.items():
+        signal.signal(signum, handler)
+    _INHERITED.clear()
+
+
 def case_count(count):
     """Return how many cases a random test runs: count, times the whole
     number in RAY_CASTER_TEST_CASES when it is set (for a longer run)."""
