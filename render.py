@@ -132,12 +132,14 @@ Primary = namedtuple('Primary', 'fx fy fz radius_squared c shading')
 
 # For a lit point: the centre, the ambient term (where each channel's sum
 # starts), the surface colour, the diffuse fraction, the light colour times
-# the specular fraction, 1/roughness (None: no highlight) and the sphere's
-# own Shadow (which its shadow rays do not test).
+# the specular fraction, 1/roughness (None: no highlight), the sphere's
+# own Shadow (which its shadow rays do not test) and, in a scene without a
+# light buffer, the Shadows its shadow rays do test, every other sphere's,
+# as a tuple of one group (None: the light buffer gives them).
 Shading = namedtuple('Shading', 'cx cy cz ambient_red ambient_green '
                      'ambient_blue surface_red surface_green surface_blue '
                      'diffuse specular_red specular_green specular_blue '
-                     'exponent own')
+                     'exponent own casters')
 
 # For each shadow ray's test of a sphere: the centre, radius**2, the least
 # c for the test's early out (see _early_c), the sphere's culling.light_cone,
@@ -222,14 +224,32 @@ class ScenePlan:
                 everywhere.append(not plain and not max(abs(x), abs(y), abs(z), abs(radius))
                                   <= BOX_RANGE)
                 careful.append(not plain)
+            buffered = light_plain and len(near) > _FEW_SPHERES
+            if not buffered:
+                self.primary = with_casters(self.primary, self.shadow)
             self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
                                    self.primary, culls, everywhere, careful,
                                    plane_z)
             self.light_buffer = (LightBuffer(self.light, near, self.shadow)
-                                 if light_plain and len(near) > _FEW_SPHERES
-                                 else None)
+                                 if buffered else None)
             # The shadow test's early out is proven for plain spheres.
             self.away_b = AWAY_LEAST_B if culls else inf
+
+
+def with_casters(primaries, shadows):
+    """Return the Primary tuples with each Shading's casters: the Shadows
+    of shadows other than its own, as one group. (Without it each lit point
+    would try its own sphere only to pass over it: 2% of sphere.in.)"""
+    own_at, casters_at = Shading._fields.index('own'), Shading._fields.index('casters')
+    shading_at = Primary._fields.index('shading')
+    made = []
+    for primary in primaries:
+        shading = primary[shading_at]
+        own = shading[own_at]
+        casters = (tuple(shadow for shadow in shadows if shadow is not own),)
+        made.append(primary[:shading_at] + (shading[:casters_at] + (casters,),)
+                    + primary[shading_at + 1:])
+    return made
 
 
 def _early_c(radius_squared):
@@ -333,9 +353,11 @@ def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
      surface_blue, diffuse, specular_red, specular_green, specular_blue,
      exponent) = colouring
     own = shadow
+    casters = None  # see with_casters
     shading = (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
                surface_red, surface_green, surface_blue, diffuse,
-               specular_red, specular_green, specular_blue, exponent, own)
+               specular_red, specular_green, specular_blue, exponent, own,
+               casters)
 
     fx = eye_point.x - x
     fy = eye_point.y - y
@@ -382,6 +404,10 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
     dxs = [x - ex for x in plan.xs.span(first, last)]
     dx_dxs = [dx * dx for dx in dxs]
     row_start = encoding.row_start if first == 0 else None
+    # The module's names the pixel loop reads, as locals (faster to load: 1%
+    # of sphere.in).
+    smallest, offset, infinity = SMALLEST_SAFE_SQUARE, SURFACE_OFFSET, inf
+    root_of, floor_of = sqrt, floor
     out = []
     append = out.append
     for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop, first, last)):
@@ -406,7 +432,7 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                 discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
                 if discriminant < 0.0:
                     continue
-                root = sqrt(a * discriminant)  # collisions.nearest_root
+                root = root_of(a * discriminant)  # collisions.nearest_root
                 q = -(b + root) if b >= 0.0 else root - b
                 if q == 0.0:
                     t = 0.0
@@ -440,24 +466,25 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                 continue
             (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
              surface_red, surface_green, surface_blue, diffuse,
-             specular_red, specular_green, specular_blue, exponent, own) = hit
+             specular_red, specular_green, specular_blue, exponent, own,
+             casters) = hit
             red, green, blue = ambient_red, ambient_green, ambient_blue
             # sphere_normal_at_point, then p_e
             nx, ny, nz = hx - cx, hy - cy, hz - cz
             normal_square = nx * nx + ny * ny + nz * nz
-            if SMALLEST_SAFE_SQUARE <= normal_square < inf:
-                inverse = 1.0 / sqrt(normal_square)
+            if smallest <= normal_square < infinity:
+                inverse = 1.0 / root_of(normal_square)
                 nx, ny, nz = nx * inverse, ny * inverse, nz * inverse
             else:
                 nx, ny, nz = _unit(nx, ny, nz)
-            pex = hx + nx * SURFACE_OFFSET
-            pey = hy + ny * SURFACE_OFFSET
-            pez = hz + nz * SURFACE_OFFSET
+            pex = hx + nx * offset
+            pey = hy + ny * offset
+            pez = hz + nz * offset
             # L_dir and the distance to the light
             tx, ty, tz = lx - pex, ly - pey, lz - pez
             square = tx * tx + ty * ty + tz * tz
-            if SMALLEST_SAFE_SQUARE <= square < inf:
-                light_distance = sqrt(square)
+            if smallest <= square < infinity:
+                light_distance = root_of(square)
                 inverse = 1.0 / light_distance
                 ux, uy, uz = tx * inverse, ty * inverse, tz * inverse
             else:
@@ -472,7 +499,7 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
             else:
                 blocked = False
                 a = None  # L_dir . L_dir, once a test needs it
-                groups = (every_sphere if light_buffer is None else
+                groups = (casters if light_buffer is None else
                           light_buffer.candidates(pex, pey, pez) or every_sphere)
                 for group in groups:
                     for shadow in group:
@@ -507,7 +534,7 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                         if discriminant < 0.0:
                             continue
                         if not (abs(shadow_c) > CANCELLATION * (f_squared + radius_squared)
-                                or not f_squared < inf):
+                                or not f_squared < infinity):
                             # collisions.cancels: c computed exactly
                             shadow_c = exact_c(Vector(fx, fy, fz), radius)
                         t = nearest_root(a, shadow_b, shadow_c, discriminant)
@@ -544,11 +571,11 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
             # with an int, and int(), take slow general ones (floor is int
             # for these positive values).
             red, green, blue = red * 255.0, green * 255.0, blue * 255.0
-            append(tokens[floor(red)] if 0.0 < red < 255.0
+            append(tokens[floor_of(red)] if 0.0 < red < 255.0
                    else top if red >= 255.0 else bottom)
-            append(tokens[floor(green)] if 0.0 < green < 255.0
+            append(tokens[floor_of(green)] if 0.0 < green < 255.0
                    else top if green >= 255.0 else bottom)
-            append(tokens[floor(blue)] if 0.0 < blue < 255.0
+            append(tokens[floor_of(blue)] if 0.0 < blue < 255.0
                    else top if blue >= 255.0 else bottom)
     return encoding.join(out)
 

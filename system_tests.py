@@ -319,6 +319,7 @@ class TestRender(unittest.TestCase):
         own = tuple(render.Shadow(*shading.own)._replace(sx=_Watched(shading.own[0], counter)))
         plan.primary[0] = tuple(first._replace(shading=tuple(shading._replace(own=own))))
         plan.shadow[0] = own
+        plan.primary = render.with_casters(plan.primary, plan.shadow)
         plan.bins = culling.ScreenBins(plan.eye, plan.xs, plan.ys,
                                        [(s.center.x, s.center.y, s.center.z, s.radius)
                                         for s in spheres], plan.primary)
