@@ -656,5 +656,16 @@ def say(text):
     return False
 
 
+def end(code):
+    """End the process with code, now. Every file is closed by then and
+    every message flushed (say and warn flush as they write), so the
+    interpreter's exit would only free each object one by one: 8 ms, 3% of
+    sphere.in."""
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            stream.flush()
+    os._exit(code)
+
+
 if __name__ == '__main__':
-    sys.exit(main())
+    end(main())
