@@ -54,6 +54,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, 'samples'))
 import exact_reference  # noqa: E402  (samples/, after the path is set)
 import families  # noqa: E402
+import textbook  # noqa: E402
 
 
 # What --compare says after the summary when the images differ.
@@ -2581,6 +2582,16 @@ class TestSystem(unittest.TestCase):
         self.assertEqual((code, errors), (0, b''))
         self.assertTrue(image == read_bytes(sample(reference)),
                         '%s differs from %s' % (' '.join(argv), reference))
+
+    def test_the_textbook_baseline_gives_the_course_images(self):
+        # bench.py's yardstick does the whole assignment: Part 5 at the
+        # course's small and full views, byte for byte.
+        spheres = textbook.read_spheres(sample('casting_test', 'part5.in'))
+        for view, name in ((contract.SMALL_VIEW, 'part5_small.ppm'),
+                           (textbook.VIEW, 'part5.ppm')):
+            with self.subTest(name=name):
+                self.assertTrue(textbook.render(spheres, view).encode()
+                                == read_bytes(sample('casting_test', name)))
 
     def test_casting_test_prints_part5(self):
         code, output, errors, _ = self.run_program('casting_test.py')

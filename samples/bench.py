@@ -4,10 +4,12 @@
     python samples/bench.py --quick    # one repetition, no 4096x3072 run
     python samples/bench.py --class [N]  # grade.py on a class of N students (100)
 
-Prints three Markdown tables:
+Prints Markdown tables:
 1. whole processes at the default 512x384: `python ray_caster.py SCENE` for
-   the course scenes, and the teaching path (cast_all_rays on cast_ray) on
-   sphere.in in a process of its own, with the ratio between them;
+   the course scenes; then on sphere.in, taking turns, the program with one
+   process a core and with one process, samples/textbook.py (a textbook
+   ray caster, written as the fastest public solutions are) and the
+   teaching path (cast_all_rays on cast_ray), with the ratios;
 2. growth: generated scenes of 1,000 to 100,000 small random spheres in
    front of the eye (radius shrinking as 1/sqrt(n), so that they cover about
    the same share of the picture), with parsing the file, building the plan
@@ -71,31 +73,42 @@ def median_run(argv, directory, repeat):
 
 
 def whole_process_table(directory, repeat):
-    """Print the course scenes' whole-process times and the teaching ratio.
+    """Print the course scenes' whole-process times, then sphere.in's
+    against its baselines.
 
-    The teaching path and the renderer take turns on sphere.in, so that a
-    change in the machine's load touches both alike."""
-    print('| scene | spheres | pixels | seconds | pixels/s | teaching path / this |')
-    print('|---|---|---|---|---|---|')
+    On sphere.in the program with two processes and with one, the textbook
+    ray caster (samples/textbook.py) and the teaching path take turns, so
+    that a change in the machine's load touches all alike: the ratios are
+    the numbers to read."""
+    program = [sys.executable, os.path.join(ROOT, 'ray_caster.py')]
     sphere = os.path.join(SAMPLES, 'sphere.in')
-    teaching_runs, fast_runs = [], []
+    contenders = [
+        ('this program (one process a core)', program + [sphere]),
+        ('this program, one process (`-j 1`)', program + [sphere, '-j', '1']),
+        ('samples/textbook.py', [sys.executable, os.path.join(SAMPLES, 'textbook.py'),
+                                 sphere]),
+        ('the teaching path (cast_all_rays)', [sys.executable, '-c', TEACHING, sphere]),
+    ]
+    runs = {name: [] for name, _ in contenders}
     for _ in range(repeat):
-        teaching_runs.append(timed_run([sys.executable, '-c', TEACHING, sphere],
-                                       directory))
-        fast_runs.append(timed_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
-                                    sphere], directory))
-    teaching = statistics.median(teaching_runs)
+        for name, argv in contenders:
+            runs[name].append(timed_run(argv, directory))
+    seconds = {name: statistics.median(times) for name, times in runs.items()}
+    print('| scene | spheres | pixels | seconds | pixels/s |')
+    print('|---|---|---|---|---|')
     for name in COURSE_SCENES:
         scene = os.path.join(SAMPLES, name)
-        seconds = (statistics.median(fast_runs) if name == 'sphere.in' else
-                   median_run([sys.executable, os.path.join(ROOT, 'ray_caster.py'),
-                               scene], directory, repeat))
+        took = (seconds[contenders[0][0]] if name == 'sphere.in' else
+                median_run(program + [scene], directory, repeat))
         spheres = len(ray_caster.load_scene(scene, print))
-        ratio = '%.1fx' % (teaching / seconds) if name == 'sphere.in' else ''
-        print('| %s | %d | %d | %.2f | %.0f | %s |'
-              % (name, spheres, PIXELS, seconds, PIXELS / seconds, ratio))
-    print('| sphere.in, teaching path | 2 | %d | %.2f | %.0f | 1.0x |'
-          % (PIXELS, teaching, PIXELS / teaching))
+        print('| %s | %d | %d | %.2f | %.0f |'
+              % (name, spheres, PIXELS, took, PIXELS / took))
+    print()
+    fastest = seconds[contenders[0][0]]
+    print('| sphere.in, 512x384 | seconds | its time / this program\'s |')
+    print('|---|---|---|')
+    for name, _ in contenders:
+        print('| %s | %.2f | %.1fx |' % (name, seconds[name], seconds[name] / fastest))
 
 
 def random_scene(path, count, seed=101):
