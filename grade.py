@@ -80,6 +80,10 @@ class UsageError(ValueError):
     """The command line cannot be used."""
 
 
+class HelpAsked(Exception):
+    """-h or --help: the help goes to standard output."""
+
+
 class Options:
     """What the command line asks for."""
 
@@ -100,7 +104,7 @@ def parse_arguments(argv):
     while words:
         word = words.pop(0)
         if word in ('-h', '--help'):
-            raise UsageError(__doc__.split('\n\n')[1].strip() + '\n\n' + USAGE)
+            raise HelpAsked()
         if word == '-o' or word in numbers:
             if not words:
                 raise UsageError('%s needs a value\n%s' % (word, USAGE))
@@ -563,10 +567,15 @@ def main(argv=None):
     try:
         options = parse_arguments(argv)
         return grade(options, say)
+    except HelpAsked:
+        try:
+            print(__doc__.strip() + '\n\n' + USAGE, flush=True)
+        except OSError:  # a reader that stopped (| head), or a full disk
+            return EXIT_FAILED
+        return EXIT_OK
     except UsageError as error:
         text = str(error)
-        print(text if text.startswith(('usage', 'Check')) else 'grade: %s' % text,
-              file=sys.stderr)
+        print(text if text.startswith('usage') else 'grade: %s' % text, file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print('grade: interrupted', file=sys.stderr)

@@ -2493,6 +2493,18 @@ class TestGrade(unittest.TestCase):
                 self.assertEqual(code, 2)
                 self.assertTrue(errors.getvalue().startswith(message), errors.getvalue())
 
+    def test_help(self):
+        for flag in ('-h', '--help'):
+            with self.subTest(flag=flag):
+                out, errors = io.StringIO(), io.StringIO()
+                with contextlib.redirect_stdout(out), contextlib.redirect_stderr(errors):
+                    code = grade.main([flag])
+                self.assertEqual((code, errors.getvalue()), (0, ''))
+                text = out.getvalue()
+                self.assertTrue(text.startswith("Check a student's implementation"), text)
+                self.assertIn('Exit codes: 0 every check passes', text)
+                self.assertTrue(text.endswith(grade.USAGE + '\n'), text)
+
     def test_the_limits_of_one_check(self):
         # One check (Point) on a data.py that misbehaves as it is
         # imported: waiting, ending the process, taking too much memory.
