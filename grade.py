@@ -435,9 +435,9 @@ def _image_lines(check, made, pictures):
         return lines
     for column, row, _, _ in first:
         if command is not None:
-            lines.append('%13s explain (%d, %d): python ray_caster.py %s --explain %d %d'
-                         % ('', column, row, ' '.join(_relative(w) for w in command),
-                            column, row))
+            lines.append('%13s explain (%d, %d): python %s %s --explain %d %d'
+                         % ('', column, row, _relative('ray_caster.py'),
+                            ' '.join(_relative(w) for w in command), column, row))
     if pictures is not None:
         path = os.path.join(pictures, '%s.png' % _slug(check))
         try:
@@ -450,8 +450,9 @@ def _image_lines(check, made, pictures):
 
 
 def _relative(word):
-    """Return a samples/ path as the user can type it from here."""
-    if not word.startswith('samples/'):
+    """Return a file of this project (ray_caster.py, samples/...) as the
+    user can type it from here; any other word as it is."""
+    if not (word.startswith('samples/') or word == 'ray_caster.py'):
         return word
     path = os.path.relpath(os.path.join(HERE, word))
     return path if not path.startswith('..') else os.path.join(HERE, word)

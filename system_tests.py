@@ -2424,7 +2424,9 @@ class TestGrade(unittest.TestCase):
                                     r'differ, largest difference \d+; \(\d+, \d+\): got ')
         explained = [line.split('explain ', 1)[1] for line in lines[at + 1:at + 4]]
         for text in explained:
-            column, row = re.match(r'\((\d+), (\d+)\): python ray_caster.py ', text).groups()
+            column, row, program = re.match(r'\((\d+), (\d+)\): python (\S+) ', text).groups()
+            # The project's ray_caster.py, as it can be typed from here.
+            self.assertTrue(os.path.samefile(program, os.path.join(HERE, 'ray_caster.py')))
             self.assertTrue(text.endswith('samples/casting_test/part5.in -view 0.05859357 '
                                           '0.44921857 2.03125 2.421875 20 20 --explain %s %s'
                                           % (column, row)), text)
