@@ -54,8 +54,14 @@ def parse_number(text):
 def parse_size(text):
     """Return text as a positive int when it is a whole number (512 or
     512.0), else None."""
+    return _whole_number(text, 1)
+
+
+def _whole_number(text, least):
+    """Return text as an int of least or more when it is a whole number,
+    else None."""
     value = parse_number(text)
-    if value is None or value < 1 or value != math.floor(value):
+    if value is None or value < least or value != math.floor(value):
         return None
     return int(value)
 
@@ -274,10 +280,7 @@ def _explained_pixel(argv):
 
 def parse_index(text):
     """Return text as an int >= 0 when it is a whole number, else None."""
-    value = parse_number(text)
-    if value is None or value < 0 or value != math.floor(value):
-        return None
-    return int(value)
+    return _whole_number(text, 0)
 
 
 def _read_flags(settings, argv, index, only=None):

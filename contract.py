@@ -229,10 +229,19 @@ def p3_pixels(text, width, height):
         raise Failed('the image holds words that are not whole numbers') from None
 
 
+class ImagesDiffer(Failed):
+    """Two images further apart than allowed; .first: the (column, row) of
+    the first differing pixels."""
+
+    def __init__(self, message, first):
+        super().__init__(message)
+        self.first = first
+
+
 def compare_images(actual, expected, width, largest_allowed=1, shown_pixels=3):
     """Return (pixels that differ, largest difference, the first differing
     pixels as (column, row, actual rgb, expected rgb)) of two lists of
-    values; raise Failed when a channel differs by more than
+    values; raise ImagesDiffer when a channel differs by more than
     largest_allowed."""
     differing, largest, first = 0, 0, []
     for i in range(0, len(expected), 3):
@@ -243,10 +252,11 @@ def compare_images(actual, expected, width, largest_allowed=1, shown_pixels=3):
             if len(first) < shown_pixels:
                 first.append((i // 3 % width, i // 3 // width, tuple(a), tuple(e)))
     if largest > largest_allowed:
-        raise Failed('%d of %d pixels differ, largest difference %d; %s'
-                     % (differing, len(expected) // 3, largest,
-                        '; '.join('(%d, %d): got %d %d %d, expected %d %d %d'
-                                  % ((c, r) + a + e) for c, r, a, e in first)))
+        raise ImagesDiffer('%d of %d pixels differ, largest difference %d; %s'
+                           % (differing, len(expected) // 3, largest,
+                              '; '.join('(%d, %d): got %d %d %d, expected %d %d %d'
+                                        % ((c, r) + a + e) for c, r, a, e in first)),
+                           [(c, r) for c, r, _, _ in first])
     return differing, largest, first
 
 
@@ -670,25 +680,33 @@ def _cast_all_rays_check(part):
         text = captured.getvalue()
         if not text.lstrip().startswith('P3'):  # the header left to the caller
             text = 'P3\n20 20\n255\n' + text
-        name = os.path.join('casting_test', 'part%d_small.ppm' % part)
-        expected = p3_pixels(read_reference(samples, name), 20, 20)
-        try:
-            compare_images(p3_pixels(text, 20, 20), expected, 20)
-        except Failed as failed:
-            raise ImageFailed('cast_all_rays(Part %d\'s scene, the small view): %s'
-                              % (part, failed), text, name) from None
-        return text, name
+        return judge_image(text, samples, os.path.join('casting_test', 'part%d_small.ppm' % part),
+                           20, 20, 'cast_all_rays(Part %d\'s scene, the small view): ' % part)
     run.takes_samples = True
     return run
 
 
 class ImageFailed(Failed):
-    """An image check that failed, with the image made and the name of the
-    reference (for a difference picture)."""
+    """An image check that failed, with the image made, the name of the
+    reference (for a difference picture) and the (column, row) of the first
+    differing pixels (none where the image could not be read)."""
 
-    def __init__(self, message, image, reference):
+    def __init__(self, message, image, reference, first=()):
         super().__init__(message)
-        self.image, self.reference = image, reference
+        self.image, self.reference, self.first = image, reference, list(first)
+
+
+def judge_image(text, samples, reference, width, height, said=''):
+    """Return (text, reference, no differing pixels) when the P3 text made
+    is the reference of the samples, within one level; else raise
+    ImageFailed: said, then what differs."""
+    expected = p3_pixels(read_reference(samples, reference), width, height)
+    try:
+        compare_images(p3_pixels(text, width, height), expected, width)
+    except Failed as failed:
+        raise ImageFailed(said + str(failed), text, reference,
+                          getattr(failed, 'first', ())) from None
+    return text, reference, []
 
 
 for _part in range(1, 6):
@@ -698,8 +716,9 @@ for _part in range(1, 6):
 
 def run_check(check, student, samples):
     """Return (verdict, detail, image) of a function check on student: the
-    verdict one of VERDICTS, the detail one line, image (the P3 text made
-    and the reference's name, for an image check) or None."""
+    verdict one of VERDICTS, the detail one line, image (for an image
+    check: the P3 text made, the reference's name and the (column, row) of
+    the first pixels that differ) or None."""
     try:
         if getattr(check.run, 'takes_samples', False):
             made_image = check.run(student, samples)
@@ -707,7 +726,7 @@ def run_check(check, student, samples):
             made_image = check.run(student)
         return 'pass', '', made_image
     except ImageFailed as failed:
-        return 'fail', str(failed), (failed.image, failed.reference)
+        return 'fail', str(failed), (failed.image, failed.reference, failed.first)
     except Failed as failed:
         return 'fail', str(failed), None
     except Missing as missing:
@@ -764,12 +783,7 @@ def expect_image(result, samples, reference, width, height, text=None):
         if result.image is None:
             raise Failed('it wrote no image.ppm')
         made_text = result.image.decode('latin-1')
-    expected = p3_pixels(read_reference(samples, reference), width, height)
-    try:
-        compare_images(p3_pixels(made_text, width, height), expected, width)
-    except Failed as failed:
-        raise ImageFailed(str(failed), made_text, reference) from None
-    return made_text, reference
+    return judge_image(made_text, samples, reference, width, height)
 
 
 @program('casting_test.py prints Part 5', 'casting_test.py')
@@ -852,7 +866,7 @@ def judge_program(check, result, samples):
         made_image = check.judge(result, samples)
         return 'pass', '', made_image
     except ImageFailed as failed:
-        return 'fail', str(failed), (failed.image, failed.reference)
+        return 'fail', str(failed), (failed.image, failed.reference, failed.first)
     except Failed as failed:
         return 'fail', str(failed), None
     except Raised as raised:

@@ -377,20 +377,6 @@ def explain_command(check):
     return None
 
 
-def differing_pixels(made, reference, limit=3):
-    """Return the first differing pixels [(column, row, made rgb, expected
-    rgb)] of the P3 text made and a reference in samples/."""
-    found = []
-
-    def report(column, row, pixel, other):
-        found.append((column, row, pixel, other))
-    first = image.PpmReader(io.BytesIO(made.encode('latin-1')))
-    with open(os.path.join(SAMPLES, reference), 'rb') as stream:
-        second = image.PpmReader(stream)
-        image.compare(first, second, report=report, limit=limit)
-    return found
-
-
 def write_picture(made, reference, path):
     """Write the picture of where the P3 text made differs from the
     reference (the reference faded to grey, differences in red)."""
@@ -426,14 +412,12 @@ def report_lines(name, directory, outcomes, pictures=None):
 def _image_lines(check, made, pictures):
     """Return the lines under an image check that failed: the command that
     explains each differing pixel, and the difference picture written."""
-    text, reference = made
+    text, reference, first = made
     lines = []
-    command = explain_command(check)
-    try:
-        first = differing_pixels(text, reference)
-    except (image.ImageError, OSError):
+    if not first:  # the image could not be read: no pixel to show
         return lines
-    for column, row, _, _ in first:
+    command = explain_command(check)
+    for column, row in first:
         if command is not None:
             lines.append('%13s explain (%d, %d): python %s %s --explain %d %d'
                          % ('', column, row, _relative('ray_caster.py'),

@@ -445,8 +445,7 @@ def render_image(settings, spheres, warn):
     """Render the scene to settings.output; raise OSError when it cannot be
     written."""
     start = time.monotonic()
-    scene = exact.prepare(settings.view, settings.eye, settings.light,
-                          settings.ambient, spheres, settings.texts)
+    scene = prepared_scene(settings, spheres)
     x, y, z, r, g, b = scene.light
     plan = render.ScenePlan(*scene.view, Point(*scene.eye), scene.spheres,
                             Color(*scene.ambient), Light(Point(x, y, z), Color(r, g, b)),
@@ -549,17 +548,22 @@ def _refuse_overwriting(output, inputs):
 
 # ---------------------------------------------------------------- main
 
+def prepared_scene(settings, spheres):
+    """Return the exact.Scene both renderers take: the one read, or rebuilt
+    from its decimal text where exact.needs_preparing says so."""
+    return exact.prepare(settings.view, settings.eye, settings.light,
+                         settings.ambient, spheres, settings.texts)
+
+
 def explain_pixel(settings, spheres, say):
     """Say how the pixel settings.explain of the scene is made, step by
     step (explain.py), from the scene as the renderers take it; return the
     exit code."""
     import explain  # only this mode needs it (every run compiles what it imports)
-    rebuilt = exact.needs_preparing(settings.view, settings.eye, settings.light,
-                                    settings.ambient, spheres)
-    scene = exact.prepare(settings.view, settings.eye, settings.light,
-                          settings.ambient, spheres, settings.texts)
+    scene = prepared_scene(settings, spheres)
     column, row = settings.explain
-    lines = explain.explain_pixel(scene, column, row, rebuilt)
+    # prepare returns the very spheres read unless it rebuilt the scene.
+    lines = explain.explain_pixel(scene, column, row, scene.spheres is not spheres)
     return EXIT_OK if say('\n'.join(lines)) else EXIT_ERROR
 
 

@@ -35,7 +35,7 @@ from collections import namedtuple
 from math import copysign, floor, inf, sqrt
 
 from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
-from collisions import (CANCELLATION, PLAIN_RANGE, exact_c, is_plain,
+from collisions import (CANCELLATION, PLAIN_RANGE, cancels, exact_c, is_plain,
                         nearest_root, on_surface)
 from culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
                      LightBuffer, ScreenBins, light_cone)
@@ -64,10 +64,7 @@ class SphereArray:
 
     def append(self, sphere):
         """Add a data.Sphere."""
-        center, color, finish = sphere.center, sphere.color, sphere.finish
-        self.extend((center.x, center.y, center.z, sphere.radius, color.r,
-                     color.g, color.b, finish.ambient, finish.diffuse,
-                     finish.specular, finish.roughness))
+        self.extend(_numbers_of(sphere))
 
     def extend(self, numbers, words=None, moderate=False):
         """Add a sphere given as its eleven numbers, and the decimal words
@@ -111,11 +108,16 @@ def sphere_numbers(sphere_list):
     if isinstance(sphere_list, SphereArray):
         yield from sphere_list.rows()
         return
-    for sphere in sphere_list:
-        center, color, finish = sphere.center, sphere.color, sphere.finish
-        yield (center.x, center.y, center.z, sphere.radius, color.r, color.g,
-               color.b, finish.ambient, finish.diffuse, finish.specular,
-               finish.roughness)
+    yield from map(_numbers_of, sphere_list)
+
+
+def _numbers_of(sphere):
+    """Return the eleven numbers of a data.Sphere, in a scene line's order
+    (the inverse of _sphere)."""
+    center, color, finish = sphere.center, sphere.color, sphere.finish
+    return (center.x, center.y, center.z, sphere.radius, color.r, color.g,
+            color.b, finish.ambient, finish.diffuse, finish.specular,
+            finish.roughness)
 
 
 # ---------------------------------------------------------------- the plan
@@ -364,8 +366,7 @@ def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
     fz = eye_point.z - z
     f_squared = fx * fx + fy * fy + fz * fz
     c = f_squared - radius_squared
-    squares = f_squared + radius_squared
-    if not abs(c) > CANCELLATION * squares and squares < inf:  # collisions.cancels
+    if cancels(c, f_squared, radius_squared):
         c = exact_c(Vector(fx, fy, fz), radius)
     primary = (fx, fy, fz, radius_squared, c, shading)
     return primary, shadow
