@@ -23,6 +23,11 @@ they are rendered as read, byte for byte). Both renderers, cast_ray and
 render.py's, take the prepared scene alike. Lengths beyond 2**+-100 need
 no text: collisions rescales them by powers of two as it goes.
 
+A module of its own because its job lies before either renderer's: the
+scene it returns is what cast_ray (through cast.cast_rows) and render.py's
+plan both take, so it belongs to neither the teaching path nor the fast
+one, and ray_caster.py, which calls it, holds no numeric work.
+
 Key: a scene's numbers are kept as exact Fractions while they are moved or
 scaled, and rounded to doubles once; texts are the decimal words as read.
 """
