@@ -21,7 +21,6 @@ from collisions import (find_intersection_points, on_surface,
                         sphere_intersection_point, sphere_normal_at_point,
                         way_enters)
 from data import Color, Point, Ray
-from image import p3_header, row_text
 from utility import like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,
@@ -153,7 +152,19 @@ def cast_all_rays(min_x, max_x, min_y, max_y, width, height, eye_point,
     (at z = 0) and print the image in P3 to output (standard output by
     default): the header, then each row's pixels from the top left."""
     output = sys.stdout if output is None else output
-    output.write(p3_header(width, height))
+    output.write('P3\n%d %d\n255\n' % (width, height))
     for row in cast_rows(min_x, max_x, min_y, max_y, width, height, eye_point,
                          sphere_list, color, light):
-        output.write(row_text(row))
+        output.write(''.join(['%d\n' % channel_integer(value)
+                              for pixel in row for value in pixel]))
+
+
+def channel_integer(value):
+    """Return a colour channel as the image file holds it: value * 255,
+    truncated to an int and capped to 0..255 (nan gives 0)."""
+    scaled = value * 255
+    if scaled >= 255:
+        return 255
+    if scaled > 0:
+        return int(scaled)
+    return 0

@@ -27,9 +27,7 @@ import tempfile
 import time
 
 import commandline
-import exact
-import image
-import render
+from engine import exact, image, render
 from commandline import shown
 from data import Color, Finish, Light, Point, Sphere
 
@@ -559,7 +557,7 @@ def explain_pixel(settings, spheres, say):
     """Say how the pixel settings.explain of the scene is made, step by
     step (explain.py), from the scene as the renderers take it; return the
     exit code."""
-    import explain  # only this mode needs it (every run compiles what it imports)
+    from engine import explain  # only this mode needs it (every run compiles what it imports)
     scene = prepared_scene(settings, spheres)
     column, row = settings.explain
     # prepare returns the very spheres read unless it rebuilt the scene.

@@ -1,88 +1,46 @@
-"""Tests for the ray caster.
+"""The tests of the ray caster.
 
-    python tests.py          # everything: these and system_tests.py
-    python tests.py --unit   # only the assignment's functions, in seconds
+    python tests.py            # every test, of every package
+    python tests.py --unit     # only the assignment's functions, in seconds
+    python tests.py TestExact  # one TestCase, of any package
 
 This file holds one TestCase per module of the assignment (utility, data,
-vector_math, collisions, cast, commandline) and image.py's formats, each on
-values worked out by hand (the comments show the arithmetic). The fast
-renderer, culling, stability, robustness, user-interface and system tests,
-which run whole renders and processes, are in system_tests.py, loaded from
-here. Expected values are worked out by hand, with fractions or decimals,
-or are the course's own reference images in samples/, never taken from the
-code under test.
+vector_math, collisions, cast, commandline), each on values worked out by
+hand (the comments show the arithmetic). It loads the tests of the
+packages beside it: engine/tests/ (the image formats, the fast renderer
+and culling, the exact preparation, --explain, the program, its faults)
+and classroom/tests/ (the contract and the grader). Expected values are
+worked out by hand, with fractions or decimals, or are the course's own
+reference images in samples/, never taken from the code under test.
 """
 
-import ast
 import decimal
-import io
 from fractions import Fraction
+import importlib
+import io
 import math
-import os
-import random
 import re
-import struct
 import sys
 import unittest
-import unittest.mock
-import zlib
 
 import cast
 import collisions
 import commandline
-import contract
-import image
 import utility
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
+from engine.tests.support import (VectorAssertions, plain_sphere, read_bytes,
+                                  sample)
 from utility import epsilon_equal
 from vector_math import (difference_point, difference_vector, dot_vector,
                          length_vector, normalize_vector, scale_vector,
                          translate_point, vector_from_to)
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SAMPLES = os.path.join(HERE, 'samples')
-SMALL_VIEW = ['-view', '0.05859357', '0.44921857', '2.03125', '2.421875',
-              '20', '20']
+# The packages' test modules, loaded after this file's own tests.
+PACKAGE_TESTS = ('engine.tests.test_image', 'engine.tests.test_render',
+                 'engine.tests.test_exact', 'engine.tests.test_explain',
+                 'engine.tests.test_program', 'engine.tests.test_faults',
+                 'classroom.tests.test_contract', 'classroom.tests.test_grade')
 
-
-def sample(*parts):
-    """Return the path of a file in samples/."""
-    return os.path.join(SAMPLES, *parts)
-
-
-def read_bytes(path):
-    """Return the contents of a file as bytes."""
-    with open(path, 'rb') as stream:
-        return stream.read()
-
-
-class VectorAssertions:
-    """assertVectorAlmostEqual and friends for the data classes."""
-
-    def assertVectorAlmostEqual(self, actual, x, y, z, places=7):
-        self.assertAlmostEqual(actual.x, x, places=places)
-        self.assertAlmostEqual(actual.y, y, places=places)
-        self.assertAlmostEqual(actual.z, z, places=places)
-
-    def assertColorAlmostEqual(self, actual, r, g, b, places=7):
-        self.assertIsInstance(actual, Color)
-        self.assertAlmostEqual(actual.r, r, places=places)
-        self.assertAlmostEqual(actual.g, g, places=places)
-        self.assertAlmostEqual(actual.b, b, places=places)
-
-
-def plain_sphere(x, y, z, radius, color=(1.0, 1.0, 1.0),
-                 finish=(0.2, 0.4, 0.5, 0.05)):
-    """Return a Sphere from plain numbers."""
-    return Sphere(Point(x, y, z), radius, Color(*color), Finish(*finish))
-
-
-def random_unit(rng):
-    """Return a random unit Vector, every direction alike."""
-    return normalize_vector(Vector(rng.gauss(0, 1), rng.gauss(0, 1), rng.gauss(0, 1)))
-
-
-# ---------------------------------------------------------------- utility
 
 class TestUtility(unittest.TestCase):
     """epsilon_equal: within 0.00001 is equal, beyond is not."""
@@ -129,8 +87,6 @@ class TestUtility(unittest.TestCase):
         self.assertEqual(utility.like(0.01, 3.0), 0.01)
         self.assertEqual(utility.like(0.01, decimal.Decimal(3)), decimal.Decimal('0.01'))
 
-
-# ---------------------------------------------------------------- data
 
 class TestData(unittest.TestCase):
     """Each class keeps its arguments in order, compares every attribute,
@@ -222,8 +178,6 @@ class TestData(unittest.TestCase):
             Point(1.0, 2.0, 3.0).w = 4.0
 
 
-# ---------------------------------------------------------------- vector_math
-
 class TestVectorMath(unittest.TestCase, VectorAssertions):
     """The eight functions, on values worked out by hand."""
 
@@ -307,8 +261,6 @@ class TestVectorMath(unittest.TestCase, VectorAssertions):
                                                     Point(1.0, 1.0, 1.0)),
                                      1.0, -1.0, 2.0)
 
-
-# ---------------------------------------------------------------- collisions
 
 class TestCollisions(unittest.TestCase, VectorAssertions):
     """Ray/sphere hits on easy and skewed cases and the edge cases the
@@ -490,8 +442,6 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
             with self.subTest(start=start):
                 self.assertIs(collisions.way_enters(start, light, sphere), expected)
 
-
-# ---------------------------------------------------------------- cast
 
 class TestCast(unittest.TestCase, VectorAssertions):
     """cast_ray's light model on scenes worked out by hand, and
@@ -692,236 +642,6 @@ class TestCast(unittest.TestCase, VectorAssertions):
                          read_bytes(sample('casting_test', 'part5_small.ppm')))
 
 
-# ---------------------------------------------------------------- image
-
-def decode_png(data):
-    """Return (width, height, pixels) of an 8-bit RGB PNG, checking the
-    signature, every chunk's CRC and every row's filter byte (0): a small
-    reader written from the PNG specification for these tests."""
-    assert data[:8] == b'\x89PNG\r\n\x1a\n', 'signature'
-    position, chunks = 8, []
-    while position < len(data):
-        length, = struct.unpack('>I', data[position:position + 4])
-        kind = data[position + 4:position + 8]
-        body = data[position + 8:position + 8 + length]
-        crc, = struct.unpack('>I', data[position + 8 + length:position + 12 + length])
-        assert zlib.crc32(kind + body) & 0xffffffff == crc, 'CRC of %r' % kind
-        chunks.append((kind, body))
-        position += 12 + length
-    assert chunks[0][0] == b'IHDR' and chunks[-1] == (b'IEND', b'')
-    width, height, depth, colour, _, _, interlace = struct.unpack('>IIBBBBB',
-                                                                  chunks[0][1])
-    assert (depth, colour, interlace) == (8, 2, 0)
-    raw = zlib.decompress(b''.join(body for kind, body in chunks if kind == b'IDAT'))
-    stride = 1 + 3 * width
-    assert len(raw) == stride * height
-    assert all(raw[y * stride] == 0 for y in range(height)), 'filter bytes'
-    pixels = b''.join(raw[y * stride + 1:(y + 1) * stride] for y in range(height))
-    return width, height, pixels
-
-
-def ppm_values(path):
-    """Return (width, height, values) of a P3 file in the course layout."""
-    words = read_bytes(path).split()
-    return int(words[1]), int(words[2]), bytes(int(w) for w in words[4:])
-
-
-class TestImage(unittest.TestCase):
-    """Bytes of channels, the P3 text, PNG, reading PPM and comparing."""
-
-    def test_channel_byte_clamps_both_ends(self):
-        # Each row: a channel value and its byte (value * 255, truncated).
-        rows = [(0.0, 0), (1.0, 255), (0.5, 127), (1.1, 255), (-0.5, 0),
-                (0.999, 254), (math.inf, 255), (-math.inf, 0), (math.nan, 0),
-                (1e308, 255)]
-        for value, expected in rows:
-            with self.subTest(value=value):
-                self.assertEqual(image.channel_byte(value), expected)
-
-    def test_header_and_row_text(self):
-        self.assertEqual(image.p3_header(512, 384), 'P3\n512 384\n255\n')
-        self.assertEqual(image.row_text([(1.0, 0.5, 0.0), (2.0, -1.0, 0.2)]),
-                         '255\n127\n0\n255\n0\n51\n')
-
-    def test_png_writer_decodes_to_the_same_bytes(self):
-        # Two rows of two pixels, written in two pieces, each row behind
-        # its filter byte 0.
-        out = io.BytesIO()
-        writer = image.PngWriter(out, 2, 2)
-        writer.write(bytes([0, 255, 127, 0, 255, 0, 51]))
-        writer.write(bytes([0, 0, 0, 0, 0, 255, 254]))
-        writer.close()
-        self.assertEqual(decode_png(out.getvalue()),
-                         (2, 2, bytes([255, 127, 0, 255, 0, 51, 0, 0, 0, 0, 255, 254])))
-
-    def test_png_spans_several_idat_chunks(self):
-        # Noise does not compress: 200 x 200 x 3 bytes need two 64 KiB chunks.
-        rng = random.Random(5)
-        pixels = bytes(rng.randrange(256) for _ in range(200 * 200 * 3))
-        out = io.BytesIO()
-        writer = image.PngWriter(out, 200, 200)
-        writer.write(b''.join(b'\x00' + pixels[y * 600:(y + 1) * 600] for y in range(200)))
-        writer.close()
-        self.assertGreater(out.getvalue().count(b'IDAT'), 1)
-        self.assertEqual(decode_png(out.getvalue()), (200, 200, pixels))
-
-    def test_picture_writer_takes_pieces_of_any_length(self):
-        # 3 x 2 pixels given in pieces of 1, 4 and 13 values: the same
-        # P3 text and the same PNG pixels.
-        values = bytes(range(18))
-        for kind in ('ppm', 'png'):
-            for size in (1, 4, 13):
-                with self.subTest(kind=kind, size=size):
-                    out = io.BytesIO()
-                    writer = image.PictureWriter(out, 3, 2, kind)
-                    for start in range(0, 18, size):
-                        writer.write(values[start:start + size])
-                    writer.close()
-                    if kind == 'png':
-                        self.assertEqual(decode_png(out.getvalue()), (3, 2, values))
-                    else:
-                        self.assertEqual(out.getvalue(), b'P3\n3 2\n255\n'
-                                         + b''.join(b'%d\n' % v for v in values))
-
-    def test_encodings(self):
-        # The fast renderer's tokens are the bytes channel_byte makes.
-        self.assertEqual(image.P3_TEXT.tokens[51], '51\n')
-        self.assertEqual(image.PNG_DATA.tokens[51], b'3')
-        self.assertEqual((image.P3_TEXT.row_start, image.PNG_DATA.row_start), (None, b'\x00'))
-
-    # Each row: the bytes of a file, its width and height, its pixels.
-    LAYOUTS = [
-        (b'P3\n2 1\n255\n1\n2\n3\n4\n5\n6\n', 2, 1, [1, 2, 3, 4, 5, 6]),
-        (b'P3 1 2 255 1 2 3 4 5 6', 1, 2, [1, 2, 3, 4, 5, 6]),          # one line
-        (b'P3\n# made by hand\n2 1 # size\n255\n1 2 3\t4 5 6\n', 2, 1,
-         [1, 2, 3, 4, 5, 6]),                                           # comments
-        (b'P3\r\n1 1\r\n255\r\n007 08 9\r\n', 1, 1, [7, 8, 9]),        # CRLF, zeros
-        (b'P3\n1 1\n15\n15 0 1\n', 1, 1, [255, 0, 17]),              # max 15
-        (b'P6\n2 1\n255\n' + bytes([9, 8, 7, 6, 5, 4]), 2, 1, [9, 8, 7, 6, 5, 4]),
-        (b'P6\n2 1\n255\n' + bytes([9, 8, 7, 6, 5, 32]) + b'\n', 2, 1,
-         [9, 8, 7, 6, 5, 32]),                                          # a newline after
-        (b'P6\n1 1\n65535\n' + bytes([255, 255, 0, 0, 128, 0]), 1, 1,
-         [255, 0, 128]),                                                # 16 bits
-    ]
-
-    def test_read_ppm_any_layout(self):
-        for data, width, height, pixels in self.LAYOUTS:
-            with self.subTest(data=data):
-                self.assertEqual(image.read_ppm(data), (width, height, bytes(pixels)))
-
-    def test_ppm_reader_in_blocks_of_any_size(self):
-        # Blocks of 1 pixel, text read 1, 2 or 5 bytes at a time: the same
-        # pixels, however the words fall across the reads.
-        for data, width, height, pixels in self.LAYOUTS:
-            for read_size in (1, 2, 5):
-                with self.subTest(data=data, read_size=read_size):
-                    with unittest.mock.patch.object(image, 'BLOCK_BYTES', read_size):
-                        reader = image.PpmReader(io.BytesIO(data), len(data))
-                        blocks = list(reader.blocks(pixels=1))
-                    self.assertEqual(b''.join(blocks), bytes(pixels))
-                    self.assertEqual([len(block) for block in blocks],
-                                     [3] * (width * height))
-
-    def test_read_ppm_refuses_what_is_not_an_image(self):
-        # Each row: bytes that are not an image, and the message.
-        rows = [
-            (b'', 'not a PPM image (P3 or P6)'),
-            (b'\x00' * 1000, 'not a PPM image (P3 or P6)'),
-            (b'hello', 'not a PPM image (P3 or P6)'),
-            (b'P5\n1 1\n255\n\x00', 'not a PPM image (P3 or P6)'),
-            (b'P3\n2 2\n255\n1 2 3\n',
-             'the image data is short: 2 x 2 needs 34 bytes or more, the file has 17'),
-            (b'P3 1 1 255 1 2 x', 'pixel (0, 0) is not a whole number: \'x\''),
-            (b'P3 1 1 255 1 2 -1', 'pixel (0, 0) is not a whole number: \'-1\''),
-            (b'P3 2 1 255 1 2 3 4 5 300',
-             'the value 300 of pixel (1, 0) exceeds the maximum 255'),
-            (b'P3 1 1 255 1 2 3 4', 'more data than 1 x 1 pixels'),
-            (b'P6\n2 2\n255\n\x00',
-             'the image data is short: 2 x 2 needs 23 bytes or more, the file has 12'),
-            (b'P3\n1 1\n0\n0 0 0\n', 'bad PPM maximum value 0'),
-            (b'P3\n0 1\n255\n', 'a PPM image cannot be 0 x 1'),
-            (b'P3 1 ' + b'1' * 30, 'bad PPM header: the height is too long'),
-            (b'P3 1 1', 'bad PPM header: no maximum value'),
-            (b'P3 # ' + b'x' * 70000, 'bad PPM header: too long'),
-        ]
-        for data, message in rows:
-            with self.subTest(data=data[:30]):
-                with self.assertRaises(image.ImageError) as raised:
-                    image.read_ppm(data)
-                self.assertEqual(str(raised.exception), message)
-
-    def test_a_huge_header_is_refused_before_any_pixel_is_read(self):
-        # 100,000 x 100,000 pixels claimed by a file of 21 bytes: refused
-        # from the header and the file size alone.
-        stream = io.BytesIO(b'P6 100000 100000 255\n')
-        with self.assertRaises(image.ImageError) as raised:
-            image.PpmReader(stream, 21)
-        self.assertIn('needs 30,000,000,021 bytes or more', str(raised.exception))
-        self.assertEqual(stream.tell(), 21)  # no more was asked for
-
-    def test_text_without_an_end_is_refused_in_bounded_memory(self):
-        # A raster whose one word goes on and on (as from a device).
-        class Endless(io.RawIOBase):
-            def readable(self):
-                return True
-
-            def readinto(self, buffer):
-                buffer[:] = b'1' * len(buffer)
-                return len(buffer)
-        stream = io.BufferedReader(Endless())
-        stream.read(0)
-        reader = image.PpmReader(io.BytesIO(b'P3 1 1 255 '), None)
-        reader.stream = stream
-        with self.assertRaises(image.ImageError) as raised:
-            list(reader.blocks())
-        self.assertEqual(str(raised.exception),
-                         'pixel (0, 0) is not a whole number from 0 to 255')
-
-    def readers(self, first, second):
-        return (image.PpmReader(io.BytesIO(first), len(first)),
-                image.PpmReader(io.BytesIO(second), len(second)))
-
-    def test_compare(self):
-        # Each row: two images of 2 x 1 pixels, the pixels that differ and
-        # the largest channel difference, and the pixels reported.
-        same = b'P3 2 1 255 1 2 3 4 5 6'
-        rows = [(same, same, (0, 0), []),
-                (same, b'P3 2 1 255 1 2 3 4 5 7', (1, 1), [(1, 0, (4, 5, 6), (4, 5, 7))]),
-                (same, b'P6 2 1 255\n' + bytes([0, 2, 3, 4, 9, 6]), (2, 4),
-                 [(0, 0, (1, 2, 3), (0, 2, 3)), (1, 0, (4, 5, 6), (4, 9, 6))])]
-        for first, second, expected, reported in rows:
-            with self.subTest(second=second):
-                seen = []
-                self.assertEqual(image.compare(*self.readers(first, second),
-                                               report=lambda *pixel: seen.append(pixel)),
-                                 expected)
-                self.assertEqual(seen, reported)
-
-    def test_compare_reports_only_the_first_few(self):
-        # 100 x 1 pixels, every one different: 100 counted, 10 reported,
-        # also across blocks of 7 pixels.
-        first = b'P3 100 1 255 ' + b'0 0 0 ' * 100
-        second = b'P3 100 1 255 ' + b'0 0 9 ' * 100
-        seen = []
-        with unittest.mock.patch.object(image, 'BLOCK_PIXELS', 7):
-            result = image.compare(*self.readers(first, second),
-                                   report=lambda *pixel: seen.append(pixel[:2]))
-        self.assertEqual(result, (100, 9))
-        self.assertEqual(seen, [(column, 0) for column in range(10)])
-
-    def test_difference_picture(self):
-        # Equal pixels fade to light grey (192 + sum // 12); a differing one
-        # is red, 255 - difference // 2.
-        out = io.BytesIO()
-        picture = image.PictureWriter(out, 2, 1, 'ppm')
-        image.compare(*self.readers(b'P3 2 1 255 12 12 12 0 0 0',
-                                    b'P3 2 1 255 12 12 12 0 100 0'), picture=picture)
-        picture.close()
-        self.assertEqual(out.getvalue(), b'P3\n2 1\n255\n195\n195\n195\n205\n0\n0\n')
-
-
-# ---------------------------------------------------------------- commandline
-
 class TestCommandline(unittest.TestCase):
     """Each rule of Part E's flags."""
 
@@ -1079,155 +799,38 @@ class TestCommandline(unittest.TestCase):
         self.assertIsNone(commandline.NUMBERS_LINE.fullmatch('1 2 nan'))
 
 
-# ---------------------------------------------------------------- contract
-
-class TestContract(unittest.TestCase):
-    """contract.py, the assignment's contract that grade.py puts a
-    student's files to: this project is its own first student, and each
-    check can fail."""
-
-    def test_the_project_passes_every_function_check(self):
-        student = contract.Student(HERE)
-        for check in contract.CHECKS:
-            with self.subTest(check=check.name):
-                verdict, detail, _ = contract.run_check(check, student, SAMPLES)
-                self.assertEqual((verdict, detail), ('pass', ''))
-        self.assertEqual(len(contract.CHECKS), 36)
-        self.assertEqual(len(contract.all_checks()), 36 + 7)
-
-    def test_every_part_has_checks(self):
-        parts = [check.part for check in contract.all_checks()]
-        self.assertEqual(sorted(set(parts), key=contract.PARTS.index), list(contract.PARTS))
-        self.assertEqual(parts, sorted(parts, key=contract.PARTS.index))
-
-    def test_a_wrong_function_fails_with_what_it_was_given(self):
-        # The project with one function replaced: the verdict names the
-        # call, what was expected and what came back.
-        cases = [
-            ('vector_math', 'dot_vector', lambda a, b: a.x * b.x + a.y * b.y - a.z * b.z,
-             'dot_vector', 'fail',
-             'dot_vector(Vector(1, 2, 3), Vector(4, -5, 6)): expected 12, got -24'),
-            ('vector_math', 'length_vector', _divides_by_zero, 'length_vector', 'error',
-             'ZeroDivisionError: division by zero (tests.py line %d, in _divides_by_zero)'
-             % (_divides_by_zero.__code__.co_firstlineno + 2)),
-            ('collisions', 'sphere_intersection_point', lambda ray, sphere: None,
-             'sphere_intersection_point', 'fail',
-             'sphere_intersection_point(Ray((0, 0, -5), <0, 0, 1>), sphere at (0, 0, 0) '
-             'radius 1) [in front: the near point]: expected the Point (0, 0, -1), got None'),
-            ('cast', 'cast_ray', lambda *args: Color(1.0, 1.0, 1.0), 'cast_ray: shadow', 'fail',
-             'cast_ray(a sphere between p_e and the light): expected Color(0.1, 0.08, 0.04), '
-             'got Color(1, 1, 1)'),
-            ('data', 'Point', None, 'Point', 'missing', 'data.py defines no Point'),
-        ]
-        for module, name, replacement, check_name, verdict, detail in cases:
-            with self.subTest(name=name):
-                student = _Replaced(module, name, replacement)
-                check = next(c for c in contract.CHECKS if c.name == check_name)
-                got = contract.run_check(check, student, SAMPLES)[:2]
-                self.assertEqual(got, (verdict, detail))
-
-    def test_a_module_that_will_not_import_is_an_error(self):
-        with unittest.mock.patch('importlib.import_module',
-                                 side_effect=SyntaxError('invalid syntax', ('cast.py', 3, 7,
-                                                                            'def f(:'))):
-            verdict, detail, _ = contract.run_check(
-                next(c for c in contract.CHECKS if c.part == '1'), contract.Student(HERE),
-                SAMPLES)
-        self.assertEqual((verdict, detail),
-                         ('error', 'data.py: SyntaxError: invalid syntax (cast.py line 3)'))
-
-    def test_images_pass_within_one_and_fail_beyond(self):
-        expected = [10, 20, 30] * 4
-        self.assertEqual(contract.compare_images([11, 20, 30] + [10, 20, 30] * 3, expected, 2),
-                         (1, 1, [(0, 0, (11, 20, 30), (10, 20, 30))]))
-        with self.assertRaises(contract.Failed) as failed:
-            contract.compare_images([10, 20, 30] * 3 + [10, 22, 30], expected, 2)
-        self.assertEqual(str(failed.exception), '1 of 4 pixels differ, largest difference 2; '
-                                                '(1, 1): got 10 22 30, expected 10 20 30')
-
-    def test_a_header_left_to_the_caller_is_accepted(self):
-        # The assignment has casting_test.py print the P3 header, so a
-        # cast_all_rays that prints only the pixels is right.
-        original = cast.cast_all_rays
-
-        def pixels_only(*args):
-            out = io.StringIO()
-            original(*args, out)
-            sys.stdout.write(out.getvalue().split('\n', 3)[3])
-        student = _Replaced('cast', 'cast_all_rays', pixels_only)
-        check = next(c for c in contract.CHECKS if c.name.startswith('cast_all_rays: Part 5'))
-        self.assertEqual(contract.run_check(check, student, SAMPLES)[:2], ('pass', ''))
-
-    def test_it_imports_nothing_of_the_project(self):
-        # It runs in the student's directory, where data, utility and the
-        # rest are the student's own.
-        with open(os.path.join(HERE, 'contract.py')) as stream:
-            tree = ast.parse(stream.read())
-        imported = {alias.name.split('.')[0] for node in ast.walk(tree)
-                    if isinstance(node, (ast.Import, ast.ImportFrom))
-                    for alias in (node.names if isinstance(node, ast.Import)
-                                  else [ast.alias(name=node.module)])}
-        project = {name[:-3] for name in os.listdir(HERE) if name.endswith('.py')}
-        self.assertEqual(imported & project, set())
-
-
-def _divides_by_zero(vector):
-    """A length_vector that divides by zero."""
-    return 1 / 0
-
-
-class _Replaced(contract.Student):
-    """The project as a student, with one name of one module replaced
-    (None: that name missing)."""
-
-    def __init__(self, module, name, replacement):
-        super().__init__(HERE)
-        self.replaced = module, name, replacement
-
-    def get(self, module, name):
-        if (module, name) == self.replaced[:2]:
-            if self.replaced[2] is None:
-                raise contract.Missing('%s.py defines no %s' % (module, name))
-            return self.replaced[2]
-        return super().get(module, name)
-
-
 # ---------------------------------------------------------------- all
 
 def load_tests(loader, tests, pattern):
-    """Add the tests of system_tests.py to this module's, unless only the
-    unit tests were asked for (python tests.py --unit)."""
+    """Add the packages' tests to this module's, unless only the unit
+    tests were asked for (python tests.py --unit)."""
     if not UNIT_ONLY:
-        # system_tests imports its helpers from here: let it find this
-        # module under its name, also when it runs as __main__.
-        sys.modules.setdefault('tests', sys.modules[__name__])
-        import system_tests
-        tests.addTests(loader.loadTestsFromModule(system_tests))
+        for name in PACKAGE_TESTS:
+            tests.addTests(loader.loadTestsFromModule(importlib.import_module(name)))
     return tests
 
 
 UNIT_ONLY = False
 
 
-def _named_in_system_tests(argv):
-    """Return argv with each test name that system_tests.py holds (python
-    tests.py TestExact) written as system_tests.TestExact, importing it."""
-    global system_tests
-    named = []
-    for index, word in enumerate(argv):
-        follows_option = index > 1 and argv[index - 1] in ('-k', '--durations')
-        head = word.split('.')[0]
-        if index and not word.startswith('-') and not follows_option and head not in globals():
-            sys.modules.setdefault('tests', sys.modules[__name__])
-            import system_tests
-            if hasattr(system_tests, head):
-                word = 'system_tests.' + word
-        named.append(word)
-    return named
+def with_package_names(argv):
+    """Make each TestCase of the packages that argv names (python tests.py
+    TestExact, or TestExact.test_one) one of this module's names too, so
+    that unittest finds it here; return argv."""
+    wanted = {word.split('.')[0] for index, word in enumerate(argv)
+              if index and not word.startswith('-')
+              and argv[index - 1] not in ('-k', '--durations')}
+    for name in PACKAGE_TESTS:
+        if not wanted - set(globals()):
+            break
+        module = importlib.import_module(name)
+        for found in wanted & set(vars(module)):
+            globals().setdefault(found, getattr(module, found))
+    return argv
 
 
 if __name__ == '__main__':
     if '--unit' in sys.argv[1:]:
         sys.argv.remove('--unit')
         UNIT_ONLY = True
-    unittest.main(argv=_named_in_system_tests(sys.argv))
+    unittest.main(argv=with_package_names(sys.argv))

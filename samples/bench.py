@@ -38,8 +38,8 @@ SAMPLES = os.path.join(ROOT, 'samples')
 sys.path.insert(0, ROOT)
 
 import ray_caster  # noqa: E402  (after the path is set)
-from render import ScenePlan, cast_chunks  # noqa: E402
-from image import P3_TEXT  # noqa: E402
+from engine.render import ScenePlan, cast_chunks  # noqa: E402
+from engine.image import P3_TEXT  # noqa: E402
 from data import Color, Light, Point  # noqa: E402
 
 COURSE_SCENES = ('sphere.in', 'bunny_small.in', 'bunny_large.in', 'dragon.in')
@@ -191,10 +191,13 @@ def class_table(directory, students):
         os.makedirs(student)
         for name in names:
             shutil.copyfile(os.path.join(ROOT, name), os.path.join(student, name))
+        shutil.copytree(os.path.join(ROOT, 'engine'), os.path.join(student, 'engine'),
+                        ignore=shutil.ignore_patterns('__pycache__', 'tests'))
     grades = os.path.join(directory, 'grades')
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, os.path.join(ROOT, 'grade.py'), folder,
-                           '-o', grades], stdout=subprocess.PIPE, universal_newlines=True)
+    done = subprocess.run([sys.executable, '-m', 'classroom.grade', folder,
+                           '-o', grades], cwd=ROOT, stdout=subprocess.PIPE,
+                          universal_newlines=True)
     seconds = time.perf_counter() - start
     last = done.stdout.strip().splitlines()[-1].split(';')[0]
     print('| students | checks each | seconds | seconds a student | the grader said |')

@@ -37,13 +37,11 @@ sys.path.insert(0, SAMPLES)
 import cast  # noqa: E402  (after the path is set)
 import collisions  # noqa: E402
 import commandline  # noqa: E402
-import exact  # noqa: E402
 import exact_reference  # noqa: E402
 import families  # noqa: E402
-import image  # noqa: E402
 import ray_caster  # noqa: E402
-import render  # noqa: E402
 from data import Color, Light, Point  # noqa: E402
+from engine import exact, image, render  # noqa: E402
 
 PATHS = ('fast', 'teaching', 'exact', 'textbook')
 SMALL = '-view 0.05859357 0.44921857 2.03125 2.421875 20 20'.split()

@@ -21,6 +21,8 @@ import re
 import struct
 import zlib
 
+from cast import channel_integer
+
 # The text of each byte in P3, one value per line.
 _CHANNEL_TEXT = ['%d\n' % value for value in range(256)]
 
@@ -32,15 +34,8 @@ class ImageError(ValueError):
     """A file that is not an image this module reads."""
 
 
-def channel_byte(value):
-    """Return value * 255 truncated to an int and capped to 0..255 (nan
-    gives 0)."""
-    scaled = value * 255
-    if scaled >= 255:
-        return 255
-    if scaled > 0:
-        return int(scaled)
-    return 0
+# A channel as the image holds it: the assignment's conversion, cast.py's.
+channel_byte = channel_integer
 
 
 def p3_header(width, height):

@@ -23,7 +23,7 @@ from cast import SURFACE_OFFSET, blocks, nearest_intersection, specular_highligh
 from collisions import (find_intersection_points, sphere_intersection_t,
                         sphere_normal_at_point)
 from data import Color, Light, Point, Ray
-from image import channel_byte
+from .image import channel_byte
 from utility import like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,

@@ -37,10 +37,10 @@ from math import copysign, floor, inf, sqrt
 from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
 from collisions import (CANCELLATION, PLAIN_RANGE, cancels, exact_c, is_plain,
                         nearest_root, on_surface)
-from culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
+from .culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
                      LightBuffer, ScreenBins, light_cone)
 from data import Color, Finish, Point, Ray, Sphere, Vector
-from image import P3_TEXT, channel_byte, p3_header
+from .image import P3_TEXT, channel_byte, p3_header
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
 

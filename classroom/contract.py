@@ -953,4 +953,4 @@ if __name__ == '__main__':
     elif sys.argv[1:2] == ['--exec']:
         exec_main(sys.argv[2:])
     else:
-        sys.exit('contract.py is run by grade.py: python grade.py STUDENT_DIR')
+        sys.exit('contract.py is run by grade.py: python -m classroom.grade STUDENT_DIR')

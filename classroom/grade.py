@@ -1,7 +1,7 @@
 """Check a student's implementation of the assignment, or a whole class.
 
-    python grade.py STUDENT_DIR [-o DIR] [-t SECONDS] [-j N] [--memory MB]
-    python grade.py CLASS_DIR [-o DIR] ...      (a folder of student folders)
+    python -m classroom.grade STUDENT_DIR [-o DIR] [-t SECONDS] [-j N] [--memory MB]
+    python -m classroom.grade CLASS_DIR [-o DIR] ...   (a folder of student folders)
 
 A student's directory holds some of the assignment's files (data.py,
 utility.py, vector_math.py, collisions.py, cast.py, commandline.py,
@@ -42,16 +42,18 @@ import sys
 import tempfile
 import threading
 
-import contract
-import image
-import render
+from engine import image, render
+
+from . import contract
 from commandline import shown
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+# The project's folder (this module's parent's parent): its samples/ and
+# its ray_caster.py, which the explain commands name.
+HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLES = os.path.join(HERE, 'samples')
-CONTRACT = os.path.join(HERE, 'contract.py')
+CONTRACT = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'contract.py')
 
-USAGE = ('usage: python grade.py STUDENT_DIR|CLASS_DIR [-o DIR] [-t SECONDS] [-j N] '
+USAGE = ('usage: python -m classroom.grade STUDENT_DIR|CLASS_DIR [-o DIR] [-t SECONDS] [-j N] '
          '[--memory MB]')
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -69,6 +71,8 @@ FILE_SIZE = 64 << 20
 READ_MOST = 8 << 20
 # A student's file larger than this is not copied (it cannot be code).
 COPY_MOST = 16 << 20
+# Packages beside a student's files are copied this many levels deep.
+PACKAGE_DEPTH = 3
 
 PART_TITLES = {'1': 'the data classes', '2': 'equality and the vector functions',
                '3': 'collisions', 'D1': 'casting: hit or miss', 'D2': 'colour',
@@ -149,15 +153,23 @@ def _holds_assignment(directory):
     return any(os.path.isfile(os.path.join(directory, name)) for name in contract.FILES)
 
 
-def copy_student(directory, into):
+def copy_student(directory, into, depth=0):
     """Copy the regular files at the top of a student's directory into the
-    directory into (links, folders and huge files are left out)."""
+    directory into, and the Python packages beside them (folders holding
+    an __init__.py, which the student's modules may import), a few levels
+    deep; links, other folders and huge files are left out."""
     for name in sorted(os.listdir(directory)):
         source = os.path.join(directory, name)
-        if (not os.path.islink(source) and os.path.isfile(source)
-                and os.path.getsize(source) <= COPY_MOST):
+        if os.path.islink(source):
+            continue
+        if os.path.isfile(source) and os.path.getsize(source) <= COPY_MOST:
             with contextlib.suppress(OSError):
                 shutil.copyfile(source, os.path.join(into, name))
+        elif (depth < PACKAGE_DEPTH and os.path.isdir(source)
+              and os.path.isfile(os.path.join(source, '__init__.py'))):
+            with contextlib.suppress(OSError):
+                os.mkdir(os.path.join(into, name))
+                copy_student(source, os.path.join(into, name), depth + 1)
 
 
 # ---------------------------------------------------------------- one check

@@ -36,7 +36,7 @@ import sys
 from collections import namedtuple
 from math import inf
 
-from render import SphereArray
+from .render import SphereArray
 
 # The scene both renderers take: view (min_x, max_x, min_y, max_y, width,
 # height) on the plane z = plane_z, the eye (x, y, z), spheres (a

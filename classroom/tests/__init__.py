@@ -1,0 +1,1 @@
+"""The classroom tools' tests, loaded by tests.py."""

@@ -1,0 +1,1 @@
+"""The engine's tests, loaded by tests.py; support.py holds what every test module shares."""
