@@ -42,7 +42,7 @@ import sys
 import tempfile
 import threading
 
-from engine import image, render
+from engine import image, processes
 
 from . import contract
 from commandline import shown
@@ -513,7 +513,7 @@ def grade(options, say):
         # The pool's threads start with the ending signals held, and keep
         # them held, so that Ctrl-C and the rest reach this thread, which
         # waits for the outcomes, and never a thread waiting for a check.
-        with render.signals_held():
+        with processes.signals_held():
             for name, directory in students:
                 gradings.append(Grading(name, directory, runner, pool))
         for grading in gradings:

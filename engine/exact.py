@@ -32,16 +32,9 @@ Key: a scene's numbers are kept as exact Fractions while they are moved or
 scaled, and rounded to doubles once; texts are the decimal words as read.
 """
 
-import sys
-from collections import namedtuple
 from math import inf
 
-from .render import SphereArray
-
-# The scene both renderers take: view (min_x, max_x, min_y, max_y, width,
-# height) on the plane z = plane_z, the eye (x, y, z), spheres (a
-# SphereArray), the ambient colour (r, g, b) and the light (x, y, z, r, g, b).
-Scene = namedtuple('Scene', 'view plane_z eye spheres ambient light')
+from .scene import TEXT_ABOVE, Scene, SphereArray
 
 # A scene is moved to its eye where a coordinate is beyond this many times
 # the smallest feature (0.01, the smallest radius): there a double's step
@@ -51,32 +44,6 @@ FAR = 2.0 ** 30
 # Colour factors are brought near 1 where one is beyond this (or nonzero
 # and nearer 0 than its inverse): products of four then stay doubles.
 COLOUR_SPAN = 2.0 ** 200
-
-# A sphere line keeps its text where a number is at least this large (its
-# double's step is over 2**-33) or subnormal.
-TEXT_ABOVE = 2.0 ** 20
-
-# A sphere line is moderate when its numbers are all under TEXT_ABOVE in
-# size and it has no exponent and at most MODERATE_LENGTH characters: then
-# no number is a nonzero under 2**-200 (which takes a word of 62
-# characters, such as '.', 60 zeros and a 6, beside ten words of one
-# character and ten spaces), so the line keeps no text, no colour factor of it is beyond
-# COLOUR_SPAN, and its coordinates are far only against a radius under
-# TEXT_ABOVE / FAR. ray_caster.sphere_numbers tells, as it reads.
-MODERATE_LENGTH = 80
-
-
-def keeps_text(largest, least, numbers, line):
-    """Return True when the decimal text of a sphere line (line, read as
-    the floats numbers, of which largest and least) may say more than its
-    doubles, and must be kept: a number of TEXT_ABOVE or more in size, or a
-    subnormal (whose text needs an exponent, or some 300 zeros)."""
-    if largest >= TEXT_ABOVE or least <= -TEXT_ABOVE:
-        return True
-    if 'e' in line or 'E' in line or len(line) > 300:
-        return any(0.0 < abs(n) < sys.float_info.min for n in numbers)
-    return False
-
 
 def needs_preparing(view, eye, light, ambient, spheres):
     """Return True when the scene is far from the origin against its
@@ -95,14 +62,14 @@ def _far(view, eye, light, spheres):
     if farthest > FAR * feature:
         return True
     if spheres.moderate and TEXT_ABOVE <= FAR * feature:
-        return False  # (see MODERATE_LENGTH)
+        return False  # (see scene.MODERATE_LENGTH)
     return any(_largest(column) > FAR * feature for column in _columns(spheres, 0, 3))
 
 
 def _colours_far(light, ambient, spheres):
     """Return True when a colour factor is beyond COLOUR_SPAN."""
     columns = [list(light[3:]) + list(ambient)]
-    if not spheres.moderate:  # (see MODERATE_LENGTH)
+    if not spheres.moderate:  # (see scene.MODERATE_LENGTH)
         columns += _columns(spheres, 4, 10)
     return any(_largest(column) > COLOUR_SPAN or _least(column) < 1 / COLOUR_SPAN
                for column in columns)

@@ -26,98 +26,20 @@ b, c the intersection's coefficients (collisions.py), u = (ux, uy, uz) is
 L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums.
 """
 
-import contextlib
-import gc
-import os
-import signal
-from array import array
 from collections import namedtuple
 from math import copysign, floor, inf, sqrt
 
 from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
 from collisions import (CANCELLATION, PLAIN_RANGE, cancels, exact_c, is_plain,
                         nearest_root, on_surface)
-from .culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
-                     LightBuffer, ScreenBins, light_cone)
-from data import Color, Finish, Point, Ray, Sphere, Vector
-from .image import P3_TEXT, channel_byte, p3_header
+from data import Point, Ray, Vector
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
-
-# ---------------------------------------------------------------- the scene
-
-class SphereArray:
-    """The spheres of a scene kept compact: their eleven numbers each (x y z
-    radius r g b ambient diffuse specular roughness, as a scene line gives
-    them) in one flat array of floats, 88 bytes a sphere. It is a sequence
-    of data.Sphere, each made when asked for, so that cast_ray can take it
-    too."""
-
-    FIELDS = 11
-
-    def __init__(self, spheres=()):
-        self.numbers = array('d')
-        self.texts = {}  # index: the eleven words, for lines that keep them
-        self.moderate = True  # every sphere from a moderate line (exact.py)
-        for sphere in spheres:
-            self.append(sphere)
-
-    def append(self, sphere):
-        """Add a data.Sphere."""
-        self.extend(_numbers_of(sphere))
-
-    def extend(self, numbers, words=None, moderate=False):
-        """Add a sphere given as its eleven numbers, and the decimal words
-        they were read from where those may say more; moderate: read from a
-        line that exact.MODERATE_LENGTH calls moderate."""
-        if words is not None:
-            self.texts[len(self)] = words
-        self.moderate = self.moderate and moderate
-        self.numbers.extend(numbers)
-
-    def __len__(self):
-        return len(self.numbers) // self.FIELDS
-
-    def __getitem__(self, index):
-        if isinstance(index, slice):
-            return [self[i] for i in range(*index.indices(len(self)))]
-        if index < 0:
-            index += len(self)
-        if not 0 <= index < len(self):
-            raise IndexError('sphere index out of range')
-        start = index * self.FIELDS
-        return _sphere(self.numbers[start:start + self.FIELDS])
-
-    def rows(self):
-        """Yield each sphere's eleven numbers as a tuple."""
-        numbers, step = self.numbers, self.FIELDS
-        for start in range(0, len(numbers), step):
-            yield tuple(numbers[start:start + step])
-
-    def __eq__(self, other):
-        if not isinstance(other, (SphereArray, list, tuple)):
-            return NotImplemented
-        return len(self) == len(other) and all(a == b for a, b in zip(self, other))
-
-    __hash__ = None  # equal to lists, which have none
-
-
-def sphere_numbers(sphere_list):
-    """Yield the eleven numbers of each sphere of sphere_list (data.Sphere
-    objects, or a SphereArray) as a tuple."""
-    if isinstance(sphere_list, SphereArray):
-        yield from sphere_list.rows()
-        return
-    yield from map(_numbers_of, sphere_list)
-
-
-def _numbers_of(sphere):
-    """Return the eleven numbers of a data.Sphere, in a scene line's order
-    (the inverse of _sphere)."""
-    center, color, finish = sphere.center, sphere.color, sphere.finish
-    return (center.x, center.y, center.z, sphere.radius, color.r, color.g,
-            color.b, finish.ambient, finish.diffuse, finish.specular,
-            finish.roughness)
+from . import processes
+from .culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
+                      LightBuffer, ScreenBins, light_cone)
+from .image import P3_TEXT, channel_byte, p3_header
+from .scene import plan_bytes, rows, sphere_of, teaching
 
 
 # ---------------------------------------------------------------- the plan
@@ -163,9 +85,9 @@ _SHARED_MOST = 1 << 12
 class ScenePlan:
     """A scene compiled for the fast renderer: the view (on the plane z =
     plane_z), the eye, the light, for each sphere a Primary and a Shadow
-    tuple, and the culling structures. sphere_list is a sequence of
-    data.Sphere or a SphereArray. With cull=False every ray tries every
-    sphere in full (to check the culling).
+    tuple, and the culling structures, from a scene.Scene. With
+    cull=False every ray tries every sphere in full (to check the
+    culling).
 
     Each sphere is one of three kinds:
     - plain (collisions.PLAIN_RANGE): its tests written out inline, culled;
@@ -176,16 +98,17 @@ class ScenePlan:
       shadow rays ask cast.blocks about it.
     An eye or view beyond plain numbers leaves every pixel to cast_ray."""
 
-    def __init__(self, min_x, max_x, min_y, max_y, width, height, eye_point,
-                 sphere_list, color, light, cull=True, plane_z=0.0):
-        with collector_paused():  # many objects, no cycles
+    def __init__(self, scene, cull=True):
+        min_x, max_x, min_y, max_y, width, height = scene.view
+        plane_z = scene.plane_z
+        with processes.collector_paused():  # many objects, no cycles
             self.width, self.height, self.plane_z = width, height, plane_z
             self.xs = _Pixels(min_x, (max_x - min_x) / width, width, 1.0)
             self.ys = _Pixels(max_y, (max_y - min_y) / height, height, -1.0)
-            self.scene = (eye_point, sphere_list, color, light)
-            self.eye = (eye_point.x, eye_point.y, eye_point.z)
-            self.light = (light.pt.x, light.pt.y, light.pt.z)
-            self.light_color = (light.color.r, light.color.g, light.color.b)
+            self.scene, self.teaching = scene, None  # (see _cast_ray_pixel)
+            self.eye = tuple(scene.eye)
+            self.light = tuple(scene.light[:3])
+            self.light_color = tuple(scene.light[3:])
             # An eye or view beyond plain numbers: every pixel is cast_ray's.
             self.cast_every_pixel = not is_plain(min_x, max_x, min_y, max_y,
                                                  plane_z, *self.eye)
@@ -194,13 +117,14 @@ class ScenePlan:
             # Where a colour could overflow, a pixel that comes out nan is
             # handed to cast_ray.
             self.colour_careful = not within_colour_range(
-                (color.r, color.g, color.b) + self.light_color)
+                tuple(scene.ambient) + self.light_color)
             # shadow: the plain spheres' Shadow tuples, culled; in_full: the
             # others, (data.Sphere, Shadow) for cast.blocks.
             self.primary, self.shadow, self.in_full = [], [], []
             bounds, everywhere, careful, near, shared = [], [], [], [], {}
             lx, ly, lz = self.light
-            for numbers in sphere_numbers(sphere_list):
+            light_point = Point(*self.light)
+            for numbers in rows(scene.spheres):
                 x, y, z, radius = numbers[:4]
                 plain = _plain(x, y, z, radius)
                 if plain and not radius * radius > 0.0:
@@ -212,16 +136,15 @@ class ScenePlan:
                                  + (lz - z) * (lz - z))
                 ordinary = plain and not (abs(light_squared - radius * radius) <= (
                     2.0 ** -40 * (light_squared + radius * radius))
-                    and on_surface(light.pt, _sphere(numbers)))
+                    and on_surface(light_point, sphere_of(numbers)))
                 primary, shadow = _compile_sphere(
-                    numbers, eye_point, color, light,
-                    ordinary and light_plain, culls, shared)
+                    numbers, scene, ordinary and light_plain, culls, shared)
                 self.primary.append(primary)
                 if ordinary:
                     self.shadow.append(shadow)
                     near.append((x, y, z, radius))
                 else:
-                    self.in_full.append((_sphere(numbers), shadow))
+                    self.in_full.append((sphere_of(numbers), shadow))
                 bounds.append((x, y, z, radius))
                 everywhere.append(not plain and not max(abs(x), abs(y), abs(z), abs(radius))
                                   <= BOX_RANGE)
@@ -278,13 +201,6 @@ def _plain(x, y, z, radius):
             and (z >= least or z == 0.0) and (radius >= least or radius == 0.0))
 
 
-def _sphere(numbers):
-    """Return the data.Sphere of a sphere's eleven numbers."""
-    x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = numbers
-    return Sphere(Point(x, y, z), radius, Color(r, g, b),
-                  Finish(ambient, diffuse, specular, roughness))
-
-
 def within_colour_range(factors):
     """Return True when no product of the colour factors can overflow into
     nan (inf * 0): all of them within _COLOUR_RANGE."""
@@ -319,18 +235,21 @@ class _Pixels:
         return [start - index * step for index in range(first, last)]
 
 
-def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
-    """Return the Primary and the Shadow tuple of the sphere of numbers (the
-    light cone only where coned, the shadow test's early out only where
-    early). Each tuple is written out from variables
+def _compile_sphere(numbers, scene, coned, early, shared):
+    """Return the Primary and the Shadow tuple of the sphere of numbers in
+    the scene (the light cone only where coned, the shadow test's early out
+    only where early). Each tuple is written out from variables
     named as its layout's fields. Spheres of the same colour and finish
     share the float objects of their shading (shared, a dict, keeps them)."""
     (x, y, z, radius, surface_r, surface_g, surface_b, ambient, diffuse,
      specular, roughness) = numbers
+    ex, ey, ez = scene.eye
+    ambient_r, ambient_g, ambient_b = scene.ambient
+    lx, ly, lz, light_r, light_g, light_b = scene.light
     sx, sy, sz = x, y, z
     radius_squared = shared.get(radius * radius, radius * radius)
     mx, my, mz, limit, reach = (
-        light_cone((light.pt.x, light.pt.y, light.pt.z), (sx, sy, sz), radius)
+        light_cone((lx, ly, lz), (sx, sy, sz), radius)
         if coned else NO_CONE)
     away_c = _early_c(radius_squared) if early else inf
     shadow = (sx, sy, sz, radius_squared, away_c, mx, my, mz, limit, reach,
@@ -343,10 +262,10 @@ def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
     if colouring is None:
         has_highlight = roughness > 0.0 and specular != 0.0
         colouring = (
-            surface_r * ambient * color.r, surface_g * ambient * color.g,
-            surface_b * ambient * color.b, surface_r, surface_g, surface_b,
-            diffuse, light.color.r * specular, light.color.g * specular,
-            light.color.b * specular, 1.0 / roughness if has_highlight else None)
+            surface_r * ambient * ambient_r, surface_g * ambient * ambient_g,
+            surface_b * ambient * ambient_b, surface_r, surface_g, surface_b,
+            diffuse, light_r * specular, light_g * specular,
+            light_b * specular, 1.0 / roughness if has_highlight else None)
         if len(shared) < _SHARED_MOST:
             shared[key] = colouring
             shared.setdefault(radius_squared, radius_squared)
@@ -361,9 +280,9 @@ def _compile_sphere(numbers, eye_point, color, light, coned, early, shared):
                specular_red, specular_green, specular_blue, exponent, own,
                casters)
 
-    fx = eye_point.x - x
-    fy = eye_point.y - y
-    fz = eye_point.z - z
+    fx = ex - x
+    fy = ey - y
+    fz = ez - z
     f_squared = fx * fx + fy * fy + fz * fz
     c = f_squared - radius_squared
     if cancels(c, f_squared, radius_squared):
@@ -637,12 +556,9 @@ def _encoded(encoding, red, green, blue):
 def _cast_ray_pixel(plan, dx, dy, dz):
     """Return what cast_ray gives as (r, g, b) for the primary ray with
     direction (dx, dy, dz)."""
-    eye_point, sphere_list, color, light = plan.scene
-    if not isinstance(sphere_list, list):
-        # cast_ray tells a point's own sphere by identity: the Spheres of a
-        # SphereArray are made once, here, for every pixel that needs them.
-        sphere_list = list(sphere_list)
-        plan.scene = eye_point, sphere_list, color, light
+    if plan.teaching is None:  # made once, for every pixel that needs it
+        plan.teaching = teaching(plan.scene)
+    eye_point, sphere_list, color, light = plan.teaching
     seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
                     light, eye_point)
     return seen.r, seen.g, seen.b
@@ -671,46 +587,22 @@ _CHUNK_PIXELS = 4096
 
 def cast_chunks(plan, encoding, jobs=None):
     """Yield (rows done, the rows in encoding) for the plan's image in blocks
-    of rows, in order, rendered by jobs processes (None: one per core).
-
-    Block n is rendered by process n % jobs: this one renders its share
-    while forked workers render theirs and send them back through pipes.
-    A worker that dies, or cannot be started, leaves its blocks to this
-    process, which renders them itself: the bytes are the same."""
+    of rows, in order, rendered by jobs processes (None: one per core; see
+    processes.in_order). A worker shares the plan's memory until it touches
+    it (a reference count is a write): as many start as could each copy it
+    all."""
     chunks = _chunks(plan.width, plan.height)
-    jobs = min(available_cores() if jobs is None else jobs, len(chunks))
-    # A worker shares the plan's memory until it touches it (a reference
-    # count is a write): let as many start as could each copy it all.
-    room = memory_available()
+    jobs = processes.available_cores() if jobs is None else jobs
+    room = processes.memory_available()
     if room is not None:
         jobs = min(jobs, 1 + room // max(1, plan_bytes(len(plan.primary))))
-    if not hasattr(os, 'fork'):
-        jobs = 1
-    workers = []
+    blocks = processes.in_order(
+        chunks, lambda chunk: fast_rows(plan, *chunk, encoding=encoding), jobs)
     try:
-        for first in range(1, jobs):
-            # Signals wait until the worker is in the list, so that the
-            # cleanup below finds every process that was started.
-            with signals_held():
-                worker = _Worker.start(plan, chunks, first, jobs, encoding,
-                                       workers)
-                if worker is None:  # no more processes: render here
-                    break
-                workers.append(worker)
-        for number, chunk in enumerate(chunks):
-            turn = number % jobs  # 0: this process; n: workers[n - 1]
-            worker = workers[turn - 1] if 0 < turn <= len(workers) else None
-            data = worker.receive() if worker else None
-            if data is None:
-                data = fast_rows(plan, *chunk, encoding=encoding)
-            start, stop, _, last = chunk
+        for (start, stop, _, last), data in zip(chunks, blocks):
             yield (stop if last == plan.width else start), data
     finally:
-        # A second signal must not cut the cleanup short and leave workers
-        # running: they are held until every worker is reaped.
-        with signals_held():
-            for worker in workers:
-                worker.stop()
+        blocks.close()
 
 
 def _chunks(width, height):
@@ -730,228 +622,3 @@ def image_text(plan, jobs=None):
     prints it."""
     return p3_header(plan.width, plan.height) + ''.join(
         text for _, text in cast_chunks(plan, P3_TEXT, jobs))
-
-
-class _Worker:
-    """A forked process that renders every jobs-th block of rows from its
-    first and writes each, encoded, to a pipe: a kind byte (b's' for text,
-    b'b' for bytes), eight bytes of length, the data."""
-
-    def __init__(self, pid, pipe):
-        self.pid, self.pipe = pid, pipe
-
-    @classmethod
-    def start(cls, plan, chunks, first, jobs, encoding, others):
-        """Fork a worker for blocks first, first + jobs, ... and return it,
-        or None when the system has no process or pipe to spare. The caller
-        holds the signals (see signals_held) until it has recorded it;
-        others are the workers already running."""
-        try:
-            read_end, write_end = os.pipe()
-        except OSError:
-            return None
-        try:
-            pid = os.fork()
-        except OSError:
-            os.close(read_end)
-            os.close(write_end)
-            return None
-        if pid == 0:  # the worker; it never returns from here
-            set_signal_handlers(WORKER_SIGNALS)
-            # Only this worker's pipe stays open in it, so that a write
-            # fails (and the worker ends) once the parent is gone.
-            for other in others:
-                os.close(other.pipe.fileno())
-            os.close(read_end)
-            cls._work(plan, chunks[first::jobs], encoding, write_end)
-        os.close(write_end)
-        return cls(pid, os.fdopen(read_end, 'rb'))
-
-    @staticmethod
-    def _work(plan, chunks, encoding, write_end):
-        """Render chunks into the pipe write_end, then end the process: 0
-        when all were sent, 1 when the pipe closed or anything failed."""
-        status = 1
-        try:
-            with signals_released(), os.fdopen(write_end, 'wb') as pipe:
-                for chunk in chunks:
-                    data = fast_rows(plan, *chunk, encoding=encoding)
-                    kind = b's' if isinstance(data, str) else b'b'
-                    if kind == b's':
-                        data = data.encode('ascii')
-                    pipe.write(kind + len(data).to_bytes(8, 'big') + data)
-            status = 0
-        except BaseException:  # the parent is gone, or stopped this worker
-            pass
-        finally:
-            os._exit(status)
-
-    def receive(self):
-        """Return the next block, or None when the worker is gone (it is
-        then stopped and its blocks are the caller's)."""
-        if self.pipe is None:
-            return None
-        head = self.pipe.read(9)
-        size = int.from_bytes(head[1:], 'big') if len(head) == 9 else -1
-        data = self.pipe.read(size) if size >= 0 else b''
-        if len(data) != size:
-            self.stop()
-            return None
-        return data.decode('ascii') if head[:1] == b's' else data
-
-    def stop(self):
-        """End the worker, if it still runs, and reap it; again, nothing."""
-        if self.pipe is not None:
-            self.pipe.close()
-            self.pipe = None
-        if self.pid is not None:
-            # SIGKILL: the worker holds nothing to clean up, and it ends
-            # even if stopped. The process stays a zombie until reaped, so
-            # its pid cannot meanwhile name another process.
-            with contextlib.suppress(OSError):
-                os.kill(self.pid, signal.SIGKILL)
-            with contextlib.suppress(ChildProcessError):
-                os.waitpid(self.pid, 0)
-            self.pid = None
-
-
-# ---------------------------------------------------------------- memory
-
-# The most a sphere takes while its plan is built and rendered, measured as
-# ray_caster.py's peak resident memory less its start: 1.3 KB for 10**6
-# small random spheres of as many colours, 2.4 KB for 12 copies of
-# bunny_large.in on one another (the light buffer's cells), 1.5 KB for the
-# bunny itself. The scene's numbers add 88 bytes; the image, a block of
-# _CHUNK_PIXELS pixels at a time, a few MB whatever its size.
-PEAK_PER_SPHERE = 2600
-_BASE_BYTES = 40 << 20
-
-
-def plan_bytes(spheres):
-    """Return the bytes a plan of this many spheres may take at most."""
-    return _BASE_BYTES + spheres * PEAK_PER_SPHERE
-
-
-class NoRoom(MemoryError):
-    """A scene too large for the memory this process may have."""
-
-
-def check_room(spheres, more=False):
-    """Raise NoRoom, with a one-line message, when a plan of this many
-    spheres (more=True: and more to come) would not fit in the memory
-    available (when the system says how much that is)."""
-    room = memory_available()
-    if room is not None and plan_bytes(spheres) > room:
-        raise NoRoom('%s spheres%s need about %s of memory to render, and %s '
-                     'are available' % (format(spheres, ','),
-                                        ' and more' if more else '',
-                                        _gigabytes(plan_bytes(spheres)),
-                                        _gigabytes(room)))
-
-
-def _gigabytes(count):
-    """Return a count of bytes as '1.5 GB' (or MB below a gigabyte)."""
-    if count >= 1 << 30:
-        return '%.1f GB' % (count / (1 << 30))
-    return '%d MB' % (count >> 20)
-
-
-def memory_available():
-    """Return how many more bytes this process may take, as the system
-    tells: the memory available to new work (Linux's MemAvailable), or less
-    where an address-space limit (ulimit -v) leaves less; None when the
-    system says neither."""
-    room = None
-    with contextlib.suppress(OSError, ValueError):
-        with open('/proc/meminfo') as meminfo:
-            for line in meminfo:
-                if line.startswith('MemAvailable:'):
-                    room = int(line.split()[1]) * 1024
-    with contextlib.suppress(ImportError, OSError, ValueError):
-        import resource
-        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
-        if limit != resource.RLIM_INFINITY:
-            with open('/proc/self/statm') as statm:
-                used = int(statm.read().split()[0]) * os.sysconf('SC_PAGE_SIZE')
-            room = limit - used if room is None else min(room, limit - used)
-    return None if room is None else max(0, room)
-
-
-def available_cores():
-    """Return the number of cores this process may run on."""
-    if hasattr(os, 'sched_getaffinity'):
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
-
-
-# ---------------------------------------------------------------- signals
-
-# The signals that end a run: Ctrl-C, kill's default, the terminal closing.
-ENDING_SIGNALS = tuple(getattr(signal, name) for name in
-                       ('SIGINT', 'SIGTERM', 'SIGHUP') if hasattr(signal, name))
-
-# A worker leaves Ctrl-C and a closed terminal to its parent, which stops
-# it, and ends at once on SIGTERM.
-WORKER_SIGNALS = {signum: (signal.SIG_DFL if signum == signal.SIGTERM
-                           else signal.SIG_IGN) for signum in ENDING_SIGNALS}
-
-
-def set_signal_handlers(handlers):
-    """Set the handler of each signal in handlers, a dict {signal number:
-    handler}, and return a dict of the handlers they had. Outside the main
-    thread, where Python cannot set them, set nothing and return {}."""
-    previous = {}
-    try:
-        for signum, handler in handlers.items():
-            # None: a handler set outside Python, which cannot be put back.
-            previous[signum] = signal.signal(signum, handler or signal.SIG_DFL)
-    except ValueError:
-        pass
-    return previous
-
-
-def signals_held():
-    """Hold back the ENDING_SIGNALS for a with block, where the system can:
-    one that arrives meanwhile is delivered when the block ends."""
-    return _signal_mask(getattr(signal, 'SIG_BLOCK', None))
-
-
-def signals_released():
-    """Let the ENDING_SIGNALS through for a with block (in a worker forked
-    while its parent held them)."""
-    return _signal_mask(getattr(signal, 'SIG_UNBLOCK', None))
-
-
-@contextlib.contextmanager
-def _signal_mask(how):
-    """Change this thread's mask of the ENDING_SIGNALS by how (SIG_BLOCK or
-    SIG_UNBLOCK) for the block, and put it back after; nothing where the
-    system has no masks."""
-    if how is None or not hasattr(signal, 'pthread_sigmask'):
-        yield
-        return
-    previous = signal.pthread_sigmask(how, ENDING_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
-
-
-# ---------------------------------------------------------------- objects
-
-@contextlib.contextmanager
-def collector_paused():
-    """Run the block with Python's cyclic garbage collector off, and leave
-    it as it was (on or off) afterwards.
-
-    For blocks that make many long-lived objects and no reference cycles,
-    such as reading a scene and building its plan: there the collector
-    walks the objects made so far again and again and finds nothing to
-    free (at 100,000 spheres, a tenth of the work)."""
-    was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was_enabled:
-            gc.enable()

@@ -37,10 +37,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLES = os.path.join(ROOT, 'samples')
 sys.path.insert(0, ROOT)
 
-import ray_caster  # noqa: E402  (after the path is set)
+from engine.image import P3_TEXT  # noqa: E402  (after the path is set)
 from engine.render import ScenePlan, cast_chunks  # noqa: E402
-from engine.image import P3_TEXT  # noqa: E402
-from data import Color, Light, Point  # noqa: E402
+from engine.scene import Scene, load_scene  # noqa: E402
 
 COURSE_SCENES = ('sphere.in', 'bunny_small.in', 'bunny_large.in', 'dragon.in')
 PIXELS = 512 * 384
@@ -49,9 +48,10 @@ PIXELS = 512 * 384
 TEACHING = '''
 import sys
 sys.path.insert(0, %r)
-import cast, ray_caster
+import cast
 from data import Color, Light, Point
-spheres = ray_caster.load_scene(sys.argv[1], print)
+from engine.scene import load_scene
+spheres = list(load_scene(sys.argv[1], print))
 with open('image.ppm', 'w') as out:
     cast.cast_all_rays(-10.0, 10.0, -7.5, 7.5, 512, 384, Point(0.0, 0.0, -14.0),
                        spheres, Color(1.0, 1.0, 1.0),
@@ -100,7 +100,7 @@ def whole_process_table(directory, repeat):
         scene = os.path.join(SAMPLES, name)
         took = (seconds[contenders[0][0]] if name == 'sphere.in' else
                 median_run(program + [scene], directory, repeat))
-        spheres = len(ray_caster.load_scene(scene, print))
+        spheres = len(load_scene(scene, print))
         print('| %s | %d | %d | %.2f | %.0f |'
               % (name, spheres, PIXELS, took, PIXELS / took))
     print()
@@ -127,9 +127,8 @@ def build_and_cast_seconds(spheres, jobs=None):
     """Return the seconds to build the plan of spheres at 512x384 (compile
     the spheres, screen bins, light buffer) and to cast its rays."""
     start = time.perf_counter()
-    plan = ScenePlan(-10.0, 10.0, -7.5, 7.5, 512, 384, Point(0.0, 0.0, -14.0),
-                     spheres, Color(1.0, 1.0, 1.0),
-                     Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5)))
+    plan = ScenePlan(Scene((-10.0, 10.0, -7.5, 7.5, 512, 384), 0.0, (0.0, 0.0, -14.0),
+                           spheres, (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)))
     built = time.perf_counter()
     for _ in cast_chunks(plan, P3_TEXT, jobs):
         pass
@@ -147,7 +146,7 @@ def growth_table(directory, repeat):
         path = os.path.join(directory, 'random%d.in' % count)
         random_scene(path, count)
         start = time.perf_counter()
-        spheres = ray_caster.load_scene(path, print)
+        spheres = load_scene(path, print)
         parse = time.perf_counter() - start
         runs = [build_and_cast_seconds(spheres) for _ in range(repeat)]
         build = statistics.median(run[0] for run in runs)

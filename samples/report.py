@@ -39,9 +39,9 @@ import collisions  # noqa: E402
 import commandline  # noqa: E402
 import exact_reference  # noqa: E402
 import families  # noqa: E402
-import ray_caster  # noqa: E402
 from data import Color, Light, Point  # noqa: E402
 from engine import exact, image, render  # noqa: E402
+from engine.scene import read_spheres, teaching  # noqa: E402
 
 PATHS = ('fast', 'teaching', 'exact', 'textbook')
 SMALL = '-view 0.05859357 0.44921857 2.03125 2.421875 20 20'.split()
@@ -66,7 +66,7 @@ def scene_of_text(lines, argv):
     """Return (settings, spheres) for scene lines and flags, as
     ray_caster.py reads them."""
     settings = commandline.parse_arguments(['scene.in'] + argv)
-    return settings, ray_caster.read_spheres(lines, print)
+    return settings, read_spheres(lines, print)
 
 
 def course_text_scene(lines, argv):
@@ -108,14 +108,10 @@ def render_path(path, settings, spheres, text_scene):
     else:
         scene = exact.prepare(settings.view, settings.eye, settings.light,
                               settings.ambient, spheres, settings.texts)
-        x, y, z, r, g, b = scene.light
-        args = scene.view + (Point(*scene.eye), scene.spheres, Color(*scene.ambient),
-                             Light(Point(x, y, z), Color(r, g, b)))
         if path == 'fast':
-            text = render.image_text(render.ScenePlan(*args, plane_z=scene.plane_z), 1)
+            text = render.image_text(render.ScenePlan(scene), 1)
         else:
-            rows = cast.cast_rows(*args[:7], list(scene.spheres), *args[8:],
-                                  plane_z=scene.plane_z)
+            rows = cast.cast_rows(*scene.view, *teaching(scene), plane_z=scene.plane_z)
             text = image.p3_header(*scene.view[4:]) + ''.join(map(image.row_text, rows))
     return text, time.perf_counter() - start
 

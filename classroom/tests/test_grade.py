@@ -32,7 +32,7 @@ BUGGY_STUDENTS = {
                               'sphere_list, sphere):', 'if l_dot_n > 0.0:')],
     'eye_not_p_e': [('cast.py', 'specular_highlight(l_dir, l_dot_n, normal, point, p_e,',
                      'specular_highlight(l_dir, l_dot_n, normal, point, point,')],
-    'line_from_0': [('ray_caster.py', 'enumerate(lines, 1)', 'enumerate(lines)')],
+    'line_from_0': [('engine/scene.py', 'enumerate(lines, 1)', 'enumerate(lines)')],
     'no_length': [('vector_math.py', 'def length_vector(', 'def _length_vector(')],
     'python2': [('cast.py', 'import sys\n', 'import sys\nprint "casting"\n')],
     'loops': [('data.py', '    def __eq__(self, other):\n',

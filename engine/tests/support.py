@@ -18,7 +18,8 @@ import zlib
 
 import ray_caster
 from data import Color, Finish, Light, Point, Sphere, Vector
-from engine import render
+from engine import processes, render
+from engine.scene import from_objects
 from vector_math import normalize_vector
 
 
@@ -132,7 +133,7 @@ def _passed_over(signum, frame):
 def setUpModule():
     """Take the signals the suite's caller ignores (see _INHERITED); a test
     module that signals its programs uses this as its own setUpModule."""
-    for signum in render.ENDING_SIGNALS:
+    for signum in processes.ending_signals():
         if signal.getsignal(signum) == signal.SIG_IGN:
             _INHERITED[signum] = signal.signal(signum, _passed_over)
 
@@ -153,7 +154,7 @@ def case_count(count):
 
 def fast_image(*scene, jobs=None, cull=True):
     """Return the P3 text the fast renderer gives for the same scene."""
-    return render.image_text(render.ScenePlan(*scene, cull=cull), jobs)
+    return render.image_text(render.ScenePlan(from_objects(*scene), cull=cull), jobs)
 
 
 DEFAULT_LIGHT_AT = Light(Point(-100.0, 100.0, -100.0), Color(1.5, 1.5, 1.5))

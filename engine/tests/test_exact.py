@@ -11,6 +11,8 @@ import cast
 import commandline
 import ray_caster
 from engine import exact, image, render
+from engine.scene import (MODERATE_LENGTH, SphereArray, load_scene, read_spheres,
+                          sphere_numbers)
 from data import Color, Light, Point
 
 from engine.tests.support import (case_count, in_temporary_directory,
@@ -63,7 +65,7 @@ class TestExact(unittest.TestCase):
                 settings = commandline.parse_arguments(['scene.in'] + argv)
                 prepared = exact.prepare(settings.view, settings.eye, settings.light,
                                          settings.ambient,
-                                         ray_caster.read_spheres(lines, self.fail),
+                                         read_spheres(lines, self.fail),
                                          settings.texts)
                 x, y, z, r, g, b = prepared.light
                 args = prepared.view + (Point(*prepared.eye), list(prepared.spheres),
@@ -72,7 +74,7 @@ class TestExact(unittest.TestCase):
                 teaching = image.p3_header(*prepared.view[4:]) + ''.join(
                     image.row_text(row) for row in cast.cast_rows(
                         *args, plane_z=prepared.plane_z))
-                plan = render.ScenePlan(*args, plane_z=prepared.plane_z)
+                plan = render.ScenePlan(prepared)
                 self.assertEqual(render.image_text(plan, 1), teaching)
 
     def test_what_doubles_cannot_resolve(self):
@@ -137,7 +139,7 @@ class TestExact(unittest.TestCase):
         for name, flags in scenes:
             with self.subTest(name=name, flags=flags):
                 settings = commandline.parse_arguments([sample(name)] + flags)
-                spheres = ray_caster.load_scene(settings.filename, self.fail)
+                spheres = load_scene(settings.filename, self.fail)
                 self.assertFalse(exact.needs_preparing(settings.view, settings.eye,
                                                        settings.light, settings.ambient,
                                                        spheres))
@@ -168,14 +170,14 @@ class TestExact(unittest.TestCase):
             pool = rng.choice((short, words))
             lines = [' '.join(rng.choice(pool) for _ in range(11))
                      for _ in range(rng.randint(1, 3))]
-            read = ray_caster.read_spheres(lines, self.fail)
+            read = read_spheres(lines, self.fail)
             for line in lines:
-                numbers = ray_caster.sphere_numbers(line)
+                numbers = sphere_numbers(line)
                 if type(numbers) is list:
                     moderate_lines += 1
                     self.assertTrue(all(abs(n) < 2 ** 20 and (n == 0 or abs(n) >= 2 ** -200)
                                         for n in numbers), line)
-            unmarked = render.SphereArray()
+            unmarked = SphereArray()
             for row in read.rows():
                 unmarked.extend(row)
             self.assertFalse(unmarked.moderate)
@@ -188,14 +190,14 @@ class TestExact(unittest.TestCase):
         # The shortest line that holds a number under 2**-200 unwritten
         # with an exponent is longer than a moderate line may be.
         shortest = ' '.join([tiny] + ['1'] * 10)
-        self.assertEqual(len(shortest), exact.MODERATE_LENGTH + 2)
-        self.assertIsNot(type(ray_caster.sphere_numbers(shortest)), list)
+        self.assertEqual(len(shortest), MODERATE_LENGTH + 2)
+        self.assertIsNot(type(sphere_numbers(shortest)), list)
 
     def test_moving_to_the_eye_is_exact(self):
         # 1e30 + 1 is read as the double 1e30, but its text is kept: moved
         # to the eye at 1e30, the sphere is at 1, exactly; the view plane
         # at z = 0 follows the eye, to z = 14.
-        spheres = ray_caster.read_spheres(['1000000000000000000000000000001 0 0 2 1 1 1 '
+        spheres = read_spheres(['1000000000000000000000000000001 0 0 2 1 1 1 '
                                            '0.2 0.4 0.5 0.05'], self.fail)
         settings = commandline.parse_arguments(
             ['s.in', '-eye', '1e30', '0', '-14', '-view', '999999999999999999999999999990',
@@ -211,7 +213,7 @@ class TestExact(unittest.TestCase):
         # A colour of 1e-322 (a subnormal, 1.2% off as a double) with an
         # ambient finish and an ambient light of 1e160: each product of the
         # light model keeps its value, now from doubles near 1.
-        spheres = ray_caster.read_spheres(['0 0 0 1 1e-322 0 0 1e160 2 0.5 0.05'], self.fail)
+        spheres = read_spheres(['0 0 0 1 1e-322 0 0 1e160 2 0.5 0.05'], self.fail)
         settings = commandline.parse_arguments(['s.in', '-ambient', '1e160', '1', '1',
                                                 '-light', '0', '9', '-9', '3', '3', '3'])
         scene = exact.prepare(settings.view, settings.eye, settings.light,

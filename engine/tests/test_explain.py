@@ -10,6 +10,7 @@ import cast
 import commandline
 import ray_caster
 from engine import exact, explain, render
+from engine.scene import read_spheres
 from data import Color, Light, Point
 
 from engine.tests.support import (in_temporary_directory, sample, SMALL_VIEW)
@@ -32,7 +33,7 @@ class TestExplain(unittest.TestCase):
         """Return (the exact.Scene both renderers take, rebuilt) for scene
         lines and flags, as ray_caster.py makes them."""
         settings = commandline.parse_arguments(['scene.in'] + argv)
-        spheres = ray_caster.read_spheres(lines, self.fail)
+        spheres = read_spheres(lines, self.fail)
         rebuilt = exact.needs_preparing(settings.view, settings.eye, settings.light,
                                         settings.ambient, spheres)
         return exact.prepare(settings.view, settings.eye, settings.light, settings.ambient,
@@ -60,7 +61,7 @@ class TestExplain(unittest.TestCase):
             x, y, z, r, g, b = scene.light
             args = scene.view + (Point(*scene.eye), list(scene.spheres), Color(*scene.ambient),
                                  Light(Point(x, y, z), Color(r, g, b)))
-            plan = render.ScenePlan(*args, plane_z=scene.plane_z)
+            plan = render.ScenePlan(scene)
             written = [int(word) for word in render.image_text(plan, 1).split()[4:]]
             rows = list(cast.cast_rows(*args, plane_z=scene.plane_z))
             with self.subTest(name=name):

@@ -22,6 +22,7 @@ import unittest.mock
 
 import ray_caster
 from engine import image, render
+from engine.scene import from_objects, load_scene, read_spheres
 from data import Color, Point
 
 from engine.tests.support import (random_scene, case_count, children, decode_png,
@@ -177,8 +178,9 @@ class TestFaults(unittest.TestCase):
         # is reaped.
         rng = random.Random(5)
         spheres = random_scene(rng, 30)
-        plan = render.ScenePlan(-10.0, 10.0, -7.5, 7.5, 128, 480, Point(0.0, 0.0, -14.0),
-                                spheres, Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+        plan = render.ScenePlan(from_objects(-10.0, 10.0, -7.5, 7.5, 128, 480,
+                                             Point(0.0, 0.0, -14.0), spheres,
+                                             Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT))
         expected = render.image_text(plan, 1)
         for signum in (signal.SIGKILL, signal.SIGTERM):
             for which in ('one', 'all'):
@@ -201,7 +203,7 @@ class TestFaults(unittest.TestCase):
         # As from htop, where workers carry the parent's command line: the
         # render ends with the whole image and says nothing.
         expected = fast_image(-10.0, 10.0, -7.5, 7.5, 640, 480, Point(0.0, 0.0, -14.0),
-                              ray_caster.load_scene(sample('bunny_small.in'), self.fail),
+                              load_scene(sample('bunny_small.in'), self.fail),
                               Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT, jobs=1)
         for signum in (signal.SIGKILL, signal.SIGTERM):
             with self.subTest(signum=signum):
@@ -395,9 +397,10 @@ class TestFaults(unittest.TestCase):
         gc.collect()
         tracemalloc.start()
         try:
-            spheres = ray_caster.read_spheres(lines, self.fail)
-            plan = render.ScenePlan(-10.0, 10.0, -7.5, 7.5, 64, 48, Point(0.0, 0.0, -14.0),
-                                    spheres, Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
+            spheres = read_spheres(lines, self.fail)
+            plan = render.ScenePlan(from_objects(-10.0, 10.0, -7.5, 7.5, 64, 48,
+                                                 Point(0.0, 0.0, -14.0), spheres,
+                                                 Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT))
             kept, peak = tracemalloc.get_traced_memory()
         finally:
             tracemalloc.stop()
@@ -559,7 +562,7 @@ class TestFaults(unittest.TestCase):
                     self.assertEqual(written, self.PREVIOUS)
                     continue
                 self.assertEqual((code, errors), (0, b''))
-                scene = ray_caster.load_scene(os.path.join(directory, 'scene.in'), self.fail)
+                scene = load_scene(os.path.join(directory, 'scene.in'), self.fail)
                 self.assertEqual(written.decode(), fast_image(
                     -10.0, 10.0, -7.5, 7.5, width, height, Point(0.0, 0.0, -14.0), scene,
                     Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT, jobs=1))

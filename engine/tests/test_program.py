@@ -16,7 +16,8 @@ import unittest.mock
 
 import commandline
 import ray_caster
-from engine import image, render
+from engine import image, output, render
+from engine.scene import load_scene, read_spheres, sphere_from_line
 from classroom import contract
 
 from engine.tests.support import (case_count, decode_png, ENDINGS,
@@ -33,12 +34,12 @@ class TestRayCaster(unittest.TestCase):
     """Reading scene lines, the messages, the exit codes, the output file."""
 
     def test_sphere_from_line(self):
-        sphere = ray_caster.sphere_from_line(
+        sphere = sphere_from_line(
             '1.0 1.0 0.0 2.0 1.0 0.0 1.0 0.2 0.4 0.5 0.05\n')
         self.assertEqual(sphere, plain_sphere(1.0, 1.0, 0.0, 2.0, (1.0, 0.0, 1.0),
                                               (0.2, 0.4, 0.5, 0.05)))
         # Integers, tabs and a CRLF end are fine.
-        self.assertEqual(ray_caster.sphere_from_line('1\t1 0 2 1 0 1 .2 .4 .5 .05\r\n'),
+        self.assertEqual(sphere_from_line('1\t1 0 2 1 0 1 .2 .4 .5 .05\r\n'),
                          sphere)
 
     def test_malformed_lines(self):
@@ -56,22 +57,22 @@ class TestRayCaster(unittest.TestCase):
         ]
         for line in rows:
             with self.subTest(line=line):
-                self.assertIsNone(ray_caster.sphere_from_line(line))
+                self.assertIsNone(sphere_from_line(line))
 
     def test_read_spheres_reports_each_malformed_line(self):
         messages = []
         with open(sample('malformed.in'), 'rb') as scene:
             lines = [line.decode('latin-1') for line in scene]
-        spheres = ray_caster.read_spheres(lines, messages.append)
+        spheres = read_spheres(lines, messages.append)
         with open(sample('malformed.expected')) as expected:
             self.assertEqual(messages, expected.read().splitlines())
         self.assertEqual(len(spheres), 2)
 
     def test_line_endings_do_not_matter(self):
-        expected = ray_caster.load_scene(sample('sphere.in'), self.fail)
+        expected = load_scene(sample('sphere.in'), self.fail)
         for name in ('sphere_crlf.in', 'sphere_no_final_newline.in'):
             with self.subTest(name=name):
-                self.assertEqual(ray_caster.load_scene(sample(name), self.fail),
+                self.assertEqual(load_scene(sample(name), self.fail),
                                  expected)
 
     def test_scene_files_from_other_editors(self):
@@ -79,7 +80,7 @@ class TestRayCaster(unittest.TestCase):
         # byte-order mark (Notepad) used to make line 1 malformed, and lone
         # CR line ends (old Mac editors) the whole file one malformed line.
         text = read_bytes(sample('sphere.in'))
-        expected = ray_caster.load_scene(sample('sphere.in'), self.fail)
+        expected = load_scene(sample('sphere.in'), self.fail)
         rows = {'byte-order mark': b'\xef\xbb\xbf' + text,
                 'CR line ends': text.replace(b'\n', b'\r'),
                 'both, and CRLF': b'\xef\xbb\xbf' + text.replace(b'\n', b'\r\n'),
@@ -89,7 +90,7 @@ class TestRayCaster(unittest.TestCase):
                 with open('scene.in', 'wb') as scene:
                     scene.write(data)
                 messages = []
-                self.assertEqual(ray_caster.load_scene('scene.in', messages.append), expected)
+                self.assertEqual(load_scene('scene.in', messages.append), expected)
                 self.assertEqual(messages, ['malformed sphere on line 2 ... skipping']
                                  if name == 'a blank CR line' else [])
 
@@ -559,7 +560,7 @@ class TestUserInterface(unittest.TestCase):
                 if setting is not None:
                     environment['RAY_CASTER_PROGRESS_AFTER'] = setting
                 with unittest.mock.patch.dict(os.environ, environment, clear=True):
-                    self.assertEqual(ray_caster.progress_after(), expected)
+                    self.assertEqual(output.progress_after(), expected)
 
     def test_quiet_on_a_terminal(self):
         self.assertEqual(self.on_terminal('-q'), '')

@@ -13,7 +13,8 @@ import unittest
 import cast
 import collisions
 import ray_caster
-from engine import culling, render
+from engine import culling, processes, render
+from engine.scene import from_objects, load_scene, sphere_from_line
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from vector_math import normalize_vector, vector_from_to
 
@@ -192,7 +193,7 @@ class TestRender(unittest.TestCase):
         view = (-10.0, 10.0, -7.5, 7.5, 64, 48)
         for name, lines in scenes.items():
             with self.subTest(scene=name):
-                spheres = [ray_caster.sphere_from_line(line) for line in lines]
+                spheres = [sphere_from_line(line) for line in lines]
                 self.assertEqual(self.render(spheres, view=view),
                                  self.render(spheres, view=view, teaching=True))
 
@@ -218,9 +219,10 @@ class TestRender(unittest.TestCase):
     def watched_plan(self, spheres, light_at, counter):
         """Return the plan of spheres at 32 x 24 with the first sphere's
         Shadow tuple's centre x a _Watched float appending to counter."""
-        plan = render.ScenePlan(-10.0, 10.0, -7.5, 7.5, 32, 24, Point(0.0, 0.0, -14.0),
-                                spheres, Color(1.0, 1.0, 1.0),
-                                Light(Point(*light_at), Color(1.0, 1.0, 1.0)))
+        plan = render.ScenePlan(from_objects(-10.0, 10.0, -7.5, 7.5, 32, 24,
+                                             Point(0.0, 0.0, -14.0), spheres,
+                                             Color(1.0, 1.0, 1.0),
+                                             Light(Point(*light_at), Color(1.0, 1.0, 1.0))))
         first = render.Primary(*plan.primary[0])
         shading = render.Shading(*first.shading)
         own = tuple(render.Shadow(*shading.own)._replace(sx=_Watched(shading.own[0], counter)))
@@ -238,11 +240,11 @@ class TestRender(unittest.TestCase):
         # Now shadow rays try it in full (cast.blocks), its screen box
         # leaves it out of sight, the rest are culled as before, and the
         # image is the teaching path's.
-        spheres = list(ray_caster.load_scene(sample('bunny_small.in'), self.fail))
+        spheres = list(load_scene(sample('bunny_small.in'), self.fail))
         far = plain_sphere(1e76, 0.0, 0.0, 1.0)
         scene = (-10.0, 10.0, -7.5, 7.5, 24, 18, Point(0.0, 0.0, -14.0),
                  spheres + [far], Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
-        plan = render.ScenePlan(*scene)
+        plan = render.ScenePlan(from_objects(*scene))
         self.assertEqual([sphere for sphere, _ in plan.in_full], [far])
         self.assertEqual(len(plan.shadow), len(spheres))
         self.assertIsNotNone(plan.light_buffer)
@@ -253,7 +255,7 @@ class TestRender(unittest.TestCase):
         # In sight, it is in the pixels it covers, which cast_ray renders.
         seen = plain_sphere(0.0, 0.0, 1e76, 5e74)
         scene = scene[:7] + (spheres + [seen],) + scene[8:]
-        plan = render.ScenePlan(*scene)
+        plan = render.ScenePlan(from_objects(*scene))
         covered = [box for box in plan.bins.boxes if box[0] == len(spheres)]
         self.assertEqual(len(covered), 1)
         _, i0, i1, j0, j1 = covered[0]
@@ -264,10 +266,10 @@ class TestRender(unittest.TestCase):
         # -eye 0 0 0: every primary ray lies in the plane z = 0, so only the
         # spheres that cross it can be hit (the rest were tried by every
         # ray); the image is the teaching path's.
-        spheres = ray_caster.load_scene(sample('bunny_small.in'), self.fail)
+        spheres = load_scene(sample('bunny_small.in'), self.fail)
         scene = (-10.0, 10.0, -7.5, 7.5, 16, 12, Point(0.0, 0.0, 0.0), spheres,
                  Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
-        plan = render.ScenePlan(*scene)
+        plan = render.ScenePlan(from_objects(*scene))
         crossing = [s for s in spheres if abs(s.center.z) <= s.radius]
         self.assertEqual(len(plan.bins.boxes), len(crossing))
         self.assertLess(len(crossing), len(spheres) // 2)
@@ -289,10 +291,10 @@ class TestRender(unittest.TestCase):
     def test_culling_moves_no_pixel(self):
         # The plan with its bins and light buffer against the same plan
         # trying every sphere for every ray, on the bunny at low resolution.
-        spheres = ray_caster.load_scene(sample('bunny_small.in'), self.fail)
+        spheres = load_scene(sample('bunny_small.in'), self.fail)
         scene = (-10.0, 10.0, -7.5, 7.5, 128, 96, Point(0.0, 0.0, -14.0),
                  spheres, Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
-        culled = render.ScenePlan(*scene)
+        culled = render.ScenePlan(from_objects(*scene))
         self.assertIn(None, next(culled.bins.rows(0, 1)))  # it does cull
         self.assertIsNotNone(culled.light_buffer)
         self.assertEqual(render.image_text(culled, 1),
@@ -339,11 +341,11 @@ class TestRender(unittest.TestCase):
         try:
             for before in (True, False):
                 (gc.enable if before else gc.disable)()
-                with render.collector_paused():
+                with processes.collector_paused():
                     self.assertFalse(gc.isenabled())
                 self.assertIs(gc.isenabled(), before)
                 with self.assertRaises(KeyError):
-                    with render.collector_paused():
+                    with processes.collector_paused():
                         raise KeyError('inside')
                 self.assertIs(gc.isenabled(), before)
         finally:
@@ -367,7 +369,7 @@ class TestStability(unittest.TestCase, VectorAssertions):
                     eye=(0.0, 0.0, -14.0), ambient=(1.0, 1.0, 1.0),
                     light=(-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)):
         """Return the image of both paths after checking they agree."""
-        scene = [s if isinstance(s, Sphere) else ray_caster.sphere_from_line(s)
+        scene = [s if isinstance(s, Sphere) else sphere_from_line(s)
                  for s in spheres]
         args = view + (Point(*eye), scene, Color(*ambient),
                        Light(Point(*light[:3]), Color(*light[3:])))
@@ -460,7 +462,7 @@ class TestStability(unittest.TestCase, VectorAssertions):
                 Color(1.0, 1.0, 1.0),
                 Light(Point(0.0, 14.0, 0.0), Color(1.5, 1.5, 1.5)))
         self.assertEqual(fast_image(*args), teaching_image(*args))
-        self.assertEqual(render.ScenePlan(*args).bins.boxes, [(0, 0, 3, 0, 0)])
+        self.assertEqual(render.ScenePlan(from_objects(*args)).bins.boxes, [(0, 0, 3, 0, 0)])
 
     def test_fast_path_matches_teaching_path_on_extreme_values(self):
         # Random scenes whose numbers are often extreme (1e308, 5e-324,

@@ -1,0 +1,339 @@
+"""The scene: reading a scene file, keeping its spheres compact, and making
+the assignment's data objects from them.
+
+A scene file holds one sphere a line, eleven numbers:
+x y z radius r g b ambient diffuse specular roughness. A line that is not
+exactly eleven finite numbers is reported (lines count from 1) and
+skipped. Lines end in LF, CRLF or a lone CR; a UTF-8 byte-order mark at
+the start is dropped; bytes that are not ASCII leave their line malformed.
+
+- load_scene(filename, warn) reads a file into a SphereArray: the eleven
+  numbers of every sphere in one flat array of doubles, and the decimal
+  words of the lines whose doubles may say less than their text (see
+  keeps_text), for exact.py;
+- Scene is what both renderers take: the view, the eye, the spheres, the
+  ambient colour and the light, as plain numbers;
+- teaching(scene) makes the data objects cast_ray takes, sphere_of and
+  numbers_of turn one sphere's numbers into a data.Sphere and back.
+
+Memory: a scene takes 88 bytes a sphere here; check_room refuses, in one
+line, a scene whose plan would not fit (plan_bytes, measured).
+
+Key: numbers are a sphere's eleven floats in a scene line's order; words
+their decimal text.
+"""
+
+import math
+import sys
+from array import array
+from collections import namedtuple
+
+import commandline
+from data import Color, Finish, Light, Point, Sphere
+
+from . import processes
+
+# The scene both renderers take: view (min_x, max_x, min_y, max_y, width,
+# height) on the plane z = plane_z (0 unless exact.py moved the scene to
+# its eye), the eye (x, y, z), spheres (a SphereArray or a list of
+# data.Sphere), the ambient colour (r, g, b) and the light (x, y, z, r,
+# g, b).
+Scene = namedtuple('Scene', 'view plane_z eye spheres ambient light')
+
+# The eleven numbers of a sphere line, in order.
+FIELDS = 11
+
+# A scene line longer than this cannot be a sphere a person wrote; it is
+# reported as malformed without being held in memory whole.
+MAX_LINE = 1 << 16
+
+# A sphere line keeps its text where a number is at least this large (its
+# double's step is over 2**-33) or subnormal.
+TEXT_ABOVE = 2.0 ** 20
+
+# A sphere line is moderate when its numbers are all under TEXT_ABOVE in
+# size and it has no exponent and at most MODERATE_LENGTH characters: then
+# no number is a nonzero under 2**-200 (which takes a word of 62
+# characters, such as '.', 60 zeros and a 6, beside ten words of one
+# character and ten spaces), so the line keeps no text, no colour factor
+# of it is beyond exact.COLOUR_SPAN, and its coordinates are far only
+# against a radius under TEXT_ABOVE / exact.FAR. sphere_numbers tells, as
+# it reads.
+MODERATE_LENGTH = 80
+
+
+# ---------------------------------------------------------------- reading
+
+def load_scene(filename, warn):
+    """Return the spheres in the file filename as a SphereArray, calling
+    warn with a message for each line that is not a sphere; raise OSError
+    (or ValueError, for a name with a NUL) when it cannot be read, and
+    processes.NoRoom when its plan would not fit in memory."""
+    with open(filename, 'rb') as scene, processes.collector_paused():
+        return read_spheres(scene_lines(scene), warn)
+
+
+def read_spheres(lines, warn):
+    """Return the spheres of the scene lines, in order, as a SphereArray,
+    calling warn with a message for each line that is not a sphere (lines
+    count from 1)."""
+    spheres, count = SphereArray(), 0
+    for number, line in enumerate(lines, 1):
+        numbers = None if line is None else sphere_numbers(line)
+        if numbers is None:
+            warn('malformed sphere on line %d ... skipping' % number)
+            continue
+        if type(numbers) is list:  # a moderate line
+            spheres.extend(numbers, None, True)
+        else:
+            spheres.extend(numbers, numbers.words)
+        count += 1
+        if count % _ROOM_EVERY == 0:
+            check_room(count, more=True)  # not read on for ever
+    check_room(len(spheres))
+    return spheres
+
+
+# While a scene is read, whether its plan will fit is asked every this
+# many spheres.
+_ROOM_EVERY = 1 << 16
+
+
+def sphere_numbers(line):
+    """Return the eleven numbers of a scene line as a list of floats, or
+    None when the line is not exactly eleven finite numbers. The list is a
+    plain list for a moderate line (see MODERATE_LENGTH), else one with
+    .words (see keeps_text)."""
+    words = line.split()
+    if (len(words) != FIELDS
+            or commandline.NUMBERS_LINE.fullmatch(line) is None):
+        return None
+    try:
+        numbers = [float(word) for word in words]
+    except ValueError:  # such as "1e", "+-1" or "."
+        return None
+    # A moderate line: every number finite and under TEXT_ABOVE in size
+    # (the hypotenuse is at least the largest size, inf for an inf), no
+    # exponent, not long.
+    if math.hypot(*numbers) < TEXT_ABOVE and not ('e' in line or 'E' in line
+                                                  or len(line) > MODERATE_LENGTH):
+        return numbers
+    # Finite (1e400 overflows to inf; the characters allow no nan), and,
+    # for exact.py, beyond what its doubles hold or not.
+    largest, least = max(numbers), min(numbers)
+    if not (largest < math.inf and least > -math.inf):
+        return None
+    return _NotModerate(numbers, words if keeps_text(largest, least, numbers, line)
+                        else None)
+
+
+def sphere_from_line(line):
+    """Return the data.Sphere a scene line describes, or None when the line
+    is not exactly eleven finite numbers."""
+    numbers = sphere_numbers(line)
+    return None if numbers is None else sphere_of(numbers)
+
+
+def keeps_text(largest, least, numbers, line):
+    """Return True when the decimal text of a sphere line (line, read as
+    the floats numbers, of which largest and least) may say more than its
+    doubles, and must be kept: a number of TEXT_ABOVE or more in size, or a
+    subnormal (whose text needs an exponent, or some 300 zeros)."""
+    if largest >= TEXT_ABOVE or least <= -TEXT_ABOVE:
+        return True
+    if 'e' in line or 'E' in line or len(line) > 300:
+        return any(0.0 < abs(n) < sys.float_info.min for n in numbers)
+    return False
+
+
+class _NotModerate(list):
+    """The numbers of a scene line that is not moderate (see
+    MODERATE_LENGTH), and .words: its decimal words where they say more
+    than its doubles (keeps_text), else None."""
+
+    def __init__(self, numbers, words):
+        super().__init__(numbers)
+        self.words = words
+
+
+def scene_lines(stream):
+    """Yield the lines of a binary stream as text, with None in place of a
+    line longer than MAX_LINE bytes (which is read past, not kept).
+
+    A line ends at \\n, \\r\\n or a lone \\r (as old Mac editors wrote), and
+    a UTF-8 byte-order mark at the start is dropped. Bytes that are not
+    ASCII cannot be part of a number, so the one-to-one latin-1 decoding
+    keeps every line and leaves such a line malformed."""
+    pending = _start_of(stream)
+    skipping = False  # past a line too long to keep, up to its end
+    while True:
+        block = stream.read(_READ_BLOCK)
+        data = pending + block
+        if block:
+            end = max(data.rfind(b'\n'), data.rfind(b'\r', 0, len(data) - 1))
+            complete, pending = data[:end + 1], data[end + 1:]
+        else:
+            complete, pending = data, b''
+        lines = complete.splitlines()
+        if skipping and lines:
+            del lines[0]  # the rest of the long line
+            skipping = False
+        for line in lines:
+            yield None if len(line) > MAX_LINE else line.decode('latin-1')
+        if len(pending) > MAX_LINE:
+            if not skipping:
+                yield None
+            pending, skipping = b'', True
+        if not block:
+            return
+
+
+# Scene files are read in blocks of this many bytes.
+_READ_BLOCK = 1 << 16
+_BYTE_ORDER_MARK = b'\xef\xbb\xbf'
+
+
+def _start_of(stream):
+    """Return the first bytes of stream with a UTF-8 byte-order mark
+    dropped (reading until three bytes are in, or the stream ends)."""
+    start = b''
+    while len(start) < len(_BYTE_ORDER_MARK):
+        more = stream.read(len(_BYTE_ORDER_MARK) - len(start))
+        if not more:
+            break
+        start += more
+    return start[len(_BYTE_ORDER_MARK):] if start == _BYTE_ORDER_MARK else start
+
+
+# ---------------------------------------------------------------- keeping
+
+class SphereArray:
+    """The spheres of a scene kept compact: their eleven numbers each (x y z
+    radius r g b ambient diffuse specular roughness, as a scene line gives
+    them) in one flat array of floats, 88 bytes a sphere. It is a sequence
+    of data.Sphere, each made when asked for, so that cast_ray can take it
+    too."""
+
+    FIELDS = FIELDS
+
+    def __init__(self, spheres=()):
+        self.numbers = array('d')
+        self.texts = {}  # index: the eleven words, for lines that keep them
+        self.moderate = True  # every sphere from a moderate line (exact.py)
+        for sphere in spheres:
+            self.append(sphere)
+
+    def append(self, sphere):
+        """Add a data.Sphere."""
+        self.extend(numbers_of(sphere))
+
+    def extend(self, numbers, words=None, moderate=False):
+        """Add a sphere given as its eleven numbers, and the decimal words
+        they were read from where those may say more; moderate: read from a
+        line that MODERATE_LENGTH calls moderate."""
+        if words is not None:
+            self.texts[len(self)] = words
+        self.moderate = self.moderate and moderate
+        self.numbers.extend(numbers)
+
+    def __len__(self):
+        return len(self.numbers) // FIELDS
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(len(self)))]
+        if index < 0:
+            index += len(self)
+        if not 0 <= index < len(self):
+            raise IndexError('sphere index out of range')
+        start = index * FIELDS
+        return sphere_of(self.numbers[start:start + FIELDS])
+
+    def rows(self):
+        """Yield each sphere's eleven numbers as a tuple."""
+        numbers = self.numbers
+        for start in range(0, len(numbers), FIELDS):
+            yield tuple(numbers[start:start + FIELDS])
+
+    def __eq__(self, other):
+        if not isinstance(other, (SphereArray, list, tuple)):
+            return NotImplemented
+        return len(self) == len(other) and all(a == b for a, b in zip(self, other))
+
+    __hash__ = None  # equal to lists, which have none
+
+
+def rows(sphere_list):
+    """Yield the eleven numbers of each sphere of sphere_list (data.Sphere
+    objects, or a SphereArray) as a tuple."""
+    if isinstance(sphere_list, SphereArray):
+        yield from sphere_list.rows()
+        return
+    yield from map(numbers_of, sphere_list)
+
+
+# ---------------------------------------------------------------- data objects
+
+def sphere_of(numbers):
+    """Return the data.Sphere of a sphere's eleven numbers."""
+    x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = numbers
+    return Sphere(Point(x, y, z), radius, Color(r, g, b),
+                  Finish(ambient, diffuse, specular, roughness))
+
+
+def numbers_of(sphere):
+    """Return the eleven numbers of a data.Sphere, in a scene line's order
+    (the inverse of sphere_of)."""
+    center, color, finish = sphere.center, sphere.color, sphere.finish
+    return (center.x, center.y, center.z, sphere.radius, color.r, color.g,
+            color.b, finish.ambient, finish.diffuse, finish.specular,
+            finish.roughness)
+
+
+def teaching(scene):
+    """Return what cast_ray takes for scene: (eye Point, list of Sphere,
+    ambient Color, Light). The Spheres are made once: cast_ray tells a
+    point's own sphere by identity."""
+    x, y, z, r, g, b = scene.light
+    return (Point(*scene.eye), list(scene.spheres), Color(*scene.ambient),
+            Light(Point(x, y, z), Color(r, g, b)))
+
+
+def from_objects(min_x, max_x, min_y, max_y, width, height, eye_point,
+                 sphere_list, color, light, plane_z=0.0):
+    """Return the Scene of cast_all_rays' arguments (and the plane of the
+    view, exact.py's)."""
+    return Scene((min_x, max_x, min_y, max_y, width, height), plane_z,
+                 (eye_point.x, eye_point.y, eye_point.z), sphere_list,
+                 (color.r, color.g, color.b),
+                 (light.pt.x, light.pt.y, light.pt.z,
+                  light.color.r, light.color.g, light.color.b))
+
+
+# ---------------------------------------------------------------- memory
+
+# The most a sphere takes while its plan is built and rendered, measured as
+# ray_caster.py's peak resident memory less its start: 1.3 KB for 10**6
+# small random spheres of as many colours, 2.4 KB for 12 copies of
+# bunny_large.in on one another (the light buffer's cells), 1.5 KB for the
+# bunny itself. The scene's numbers add 88 bytes; the image, a block of
+# pixels at a time, a few MB whatever its size.
+PEAK_PER_SPHERE = 2600
+_BASE_BYTES = 40 << 20
+
+
+def plan_bytes(spheres):
+    """Return the bytes a plan of this many spheres may take at most."""
+    return _BASE_BYTES + spheres * PEAK_PER_SPHERE
+
+
+def check_room(spheres, more=False):
+    """Raise processes.NoRoom, with a one-line message, when a plan of this
+    many spheres (more=True: and more to come) would not fit in the memory
+    available (when the system says how much that is)."""
+    room = processes.memory_available()
+    if room is not None and plan_bytes(spheres) > room:
+        raise processes.NoRoom(
+            '%s spheres%s need about %s of memory to render, and %s are available'
+            % (format(spheres, ','), ' and more' if more else '',
+               processes.gigabytes(plan_bytes(spheres)), processes.gigabytes(room)))
