@@ -607,15 +607,16 @@ class TestCast(unittest.TestCase, VectorAssertions):
                              self.EYE)
         self.assertColorAlmostEqual(seen, 0.0, 0.0, 1.0)
 
-    def test_pixel_points_from_the_index(self):
-        # The assignment's example: x -4 -2 0 2, y 2 0.
-        xs, ys = cast.pixel_points(-4, 4, -2, 2, 4, 2)
-        self.assertEqual(xs, [-4.0, -2.0, 0.0, 2.0])
-        self.assertEqual(ys, [2.0, 0.0])
+    def test_pixel_point_from_the_index(self):
+        # The assignment's example, in its order: <-4, 2> <-2, 2> <0, 2>
+        # <2, 2> <-4, 0> <-2, 0> <0, 0> <2, 0>.
+        points = [cast.pixel_point(-4, 4, -2, 2, 4, 2, column, row)
+                  for row in range(2) for column in range(4)]
+        self.assertEqual(points, [(-4.0, 2.0), (-2.0, 2.0), (0.0, 2.0), (2.0, 2.0),
+                                  (-4.0, 0.0), (-2.0, 0.0), (0.0, 0.0), (2.0, 0.0)])
         # min_x + i*dx, never a running sum: with dx = 0.1, 8 * 0.1 is 0.8
         # while adding 0.1 eight times gives 0.7999999999999999.
-        xs, _ = cast.pixel_points(0.0, 1.0, 0.0, 1.0, 10, 1)
-        self.assertEqual(xs[8], 0.8)
+        self.assertEqual(cast.pixel_point(0.0, 1.0, 0.0, 1.0, 10, 1, 8, 0)[0], 0.8)
 
     def test_cast_all_rays_writes_p3(self):
         out = io.StringIO()

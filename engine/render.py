@@ -209,7 +209,7 @@ def within_colour_range(factors):
 
 class _Pixels:
     """The pixel centres' coordinates along one axis, computed when asked
-    for exactly as cast.pixel_points computes them: start + i * step
+    for exactly as cast.pixel_point computes them: start + i * step
     across a row (sign 1), start - i * step down a column (sign -1)."""
 
     def __init__(self, start, step, count, sign):

@@ -90,7 +90,9 @@ class TestCulling(unittest.TestCase):
             bounds = [(s.center.x, s.center.y, s.center.z, s.radius) for s in spheres]
             eye = (rng.uniform(-3, 3), rng.uniform(-3, 3),
                    rng.choice([-14.0, -6.0, 14.0]))
-            xs, ys = cast.pixel_points(-10.0, 10.0, -7.5, 7.5, 40, 30)
+            view = (-10.0, 10.0, -7.5, 7.5, 40, 30)
+            xs = [cast.pixel_point(*view, column, 0)[0] for column in range(40)]
+            ys = [cast.pixel_point(*view, 0, row)[1] for row in range(30)]
             bins = culling.ScreenBins(eye, xs, ys, bounds)
             for j, pixels in enumerate(bins.rows(0, len(ys))):
                 for i, candidates in enumerate(pixels):
