@@ -28,6 +28,33 @@ from vector_math import (difference_point, difference_vector, dot_vector,
                          vector_from_to)
 
 
+def sphere_intersection_point(ray, sphere):
+    """Return the Point nearest to ray.pt (t >= 0) where ray meets sphere,
+    or None when it does not meet it."""
+    t = sphere_intersection_t(ray, sphere)
+    if t is None:
+        return None
+    return translate_point(ray.pt, scale_vector(ray.dir, t))
+
+
+def find_intersection_points(sphere_list, ray):
+    """Return a list of (sphere, point) pairs, one for each sphere that ray
+    meets, in the order of sphere_list; an empty list when it meets none."""
+    result = []
+    for sphere in sphere_list:
+        point = sphere_intersection_point(ray, sphere)
+        if point is not None:
+            result.append((sphere, point))
+    return result
+
+
+def sphere_normal_at_point(sphere, point):
+    """Return the unit Vector from the centre of sphere out through point."""
+    return normalize_vector(vector_from_to(sphere.center, point))
+
+
+# ---------------------------------------------------------------- its parts
+
 def sphere_intersection_t(ray, sphere):
     """Return the smallest t >= 0 at which ray meets sphere, or None when
     it does not (also for a zero direction or a sphere of radius 0).
@@ -71,27 +98,29 @@ def _nearest_t(f, direction, radius):
     return nearest_root(a, b, c, discriminant)
 
 
+def nearest_root(a, b, c, discriminant):
+    """Return the smallest root t >= 0 of a t**2 + 2 b t + c = 0 given its
+    discriminant divided by 4a (>= 0), or None when both roots are
+    negative; by the stable q-form, t = c/q and t = q/a."""
+    root = square_root(a * discriminant)
+    q = -(b + root) if b >= 0.0 else root - b
+    if q == 0.0:  # b and the discriminant are both 0: a double root at 0
+        return abs(q)  # that 0, as a number of the ray's own kind
+    near, far = c / q, q / a
+    if far < near:
+        near, far = far, near
+    if near >= 0.0:
+        return near
+    if far >= 0.0:
+        return far
+    return None
+
+
+# ---------------------------------------------------------------- safeguards
+
 # Lengths beyond this (or nearer 0 than its inverse) are rescaled before
 # their squares and fourth powers are taken (see sphere_intersection_t).
 RESCALE_RANGE = 2.0 ** 240
-
-# A scene whose numbers are 0 or within this (or nearer 0 than its inverse)
-# never needs the rescaling: every f, radius and direction then stays
-# within RESCALE_RANGE (a difference of such numbers is 0 or a multiple of
-# 2**-152).
-PLAIN_RANGE = 2.0 ** 100
-
-
-def is_plain(*numbers):
-    """Return True when every one of the numbers is 0 or lies within
-    PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""
-    return all(number == 0.0 or 1 / PLAIN_RANGE <= abs(number) <= PLAIN_RANGE
-               for number in numbers)
-
-
-# c is computed exactly where |c| is within this share of f.f + radius**2:
-# there the plain subtraction may have lost 30 of its 53 bits.
-CANCELLATION = 2.0 ** -30
 
 
 def _rescaling(f, direction, radius):
@@ -111,6 +140,11 @@ def _rescaling(f, direction, radius):
             math.ldexp(1.0, -math.frexp(longest)[1]) if longest else 1.0)
 
 
+# c is computed exactly where |c| is within this share of f.f + radius**2:
+# there the plain subtraction may have lost 30 of its 53 bits.
+CANCELLATION = 2.0 ** -30
+
+
 def cancels(c, f_squared, radius_squared):
     """Return True when the float c = f_squared - radius_squared may have
     lost most of its digits (see CANCELLATION); False for other kinds of
@@ -127,47 +161,11 @@ def exact_c(f, radius):
                  - Fraction(radius) ** 2)
 
 
-def nearest_root(a, b, c, discriminant):
-    """Return the smallest root t >= 0 of a t**2 + 2 b t + c = 0 given its
-    discriminant divided by 4a (>= 0), or None when both roots are
-    negative; by the stable q-form, t = c/q and t = q/a."""
-    root = square_root(a * discriminant)
-    q = -(b + root) if b >= 0.0 else root - b
-    if q == 0.0:  # b and the discriminant are both 0: a double root at 0
-        return abs(q)  # that 0, as a number of the ray's own kind
-    near, far = c / q, q / a
-    if far < near:
-        near, far = far, near
-    if near >= 0.0:
-        return near
-    if far >= 0.0:
-        return far
-    return None
+# ---------------------------------------------------------------- exact ties
 
-
-def sphere_intersection_point(ray, sphere):
-    """Return the Point nearest to ray.pt (t >= 0) where ray meets sphere,
-    or None when it does not meet it."""
-    t = sphere_intersection_t(ray, sphere)
-    if t is None:
-        return None
-    return translate_point(ray.pt, scale_vector(ray.dir, t))
-
-
-def find_intersection_points(sphere_list, ray):
-    """Return a list of (sphere, point) pairs, one for each sphere that ray
-    meets, in the order of sphere_list; an empty list when it meets none."""
-    result = []
-    for sphere in sphere_list:
-        point = sphere_intersection_point(ray, sphere)
-        if point is not None:
-            result.append((sphere, point))
-    return result
-
-
-def sphere_normal_at_point(sphere, point):
-    """Return the unit Vector from the centre of sphere out through point."""
-    return normalize_vector(vector_from_to(sphere.center, point))
+# Where |point - center|**2 and radius**2, as computed, differ by more than
+# this share of their sum, the point is not on the surface, exactly.
+SURFACE_TOLERANCE = 2.0 ** -40
 
 
 def on_surface(point, sphere):
@@ -180,7 +178,7 @@ def on_surface(point, sphere):
     if not distance_squared + radius_squared < math.inf:
         return False
     if abs(distance_squared - radius_squared) > (
-            like(2.0 ** -40, distance_squared) * (distance_squared + radius_squared)):
+            like(SURFACE_TOLERANCE, distance_squared) * (distance_squared + radius_squared)):
         return False  # far from equal, as computed: not equal exactly
     from fractions import Fraction  # only here: it is rarely needed
     return (_exact_distance_squared(point, sphere.center)

@@ -22,7 +22,7 @@ Ranges this guarantees:
   BOX_RANGE (1e150: every square the bounds take stays a float); a sphere
   beyond is in every pixel;
 - the light buffer, the cones and the early out, for plain spheres
-  (collisions.PLAIN_RANGE: numbers within 2**100) and a plain eye and view
+  (render.PLAIN_RANGE: numbers within 2**100) and a plain eye and view
   (they place the points lit) and, for the buffer and cones, a plain light.
 
 Key: u, v are coordinates across a direction, w along it; a slope is U/V

@@ -35,7 +35,7 @@ def explain_pixel(scene, column, row, moved=False):
     was rebuilt from its decimal text (exact.prepare), which the lines
     say. column and row count from 0 at the top left and lie in the
     view."""
-    min_x, max_x, min_y, max_y, width, height = view = scene.view
+    width, height = scene.view[4:]
     eye, spheres, ambient, light = teaching(scene)
     numbers = {id(sphere): index for index, sphere in enumerate(spheres, 1)}
     lines = ['Pixel (%d, %d): column %d of 0..%d, row %d of 0..%d (from the top left).'
@@ -45,10 +45,24 @@ def explain_pixel(scene, column, row, moved=False):
                      'eye is at the origin, the view plane at z = %s, or its colours brought '
                      'near 1): the numbers below are the rebuilt scene\'s.'
                      % _number(scene.plane_z))
+    ray, hit = _ray_lines(lines, scene.view, column, row, eye, scene.plane_z, spheres,
+                          numbers)
+    if hit is None:
+        seen = Color(*cast.BACKGROUND)
+        lines.append('3. It meets no sphere: the background, white %s.' % _color(seen))
+    else:
+        seen = _light_lines(lines, ray, hit, eye, spheres, ambient, light, numbers)
+    return lines + _written(seen)
 
+
+def _ray_lines(lines, view, column, row, eye, plane_z, spheres, numbers):
+    """Add the lines of the ray through pixel (column, row) and the spheres
+    it meets (steps 1 and 2) to lines; return the ray and the nearest hit
+    (None: it meets none), as cast_all_rays and cast_ray find them."""
+    min_x, max_x, min_y, max_y, width, height = view
     # 1. The ray (cast_all_rays)
     x, y = cast.pixel_point(*view, column, row)
-    on_view = cast.view_point(x, y, scene.plane_z)
+    on_view = cast.view_point(x, y, plane_z)
     ray = cast.eye_ray(eye, on_view)
     lines.append('1. The ray: from the eye %s through the view point %s '
                  '(min_x + %d dx, max_y - %d dy, dx = %s, dy = %s): '
@@ -65,12 +79,12 @@ def explain_pixel(scene, column, row, moved=False):
         lines.append('   sphere %d, centre %s, radius %s: t = %s, at %s.'
                      % (numbers[id(sphere)], _point(sphere.center), _number(sphere.radius),
                         _number(sphere_intersection_t(ray, sphere)), _point(point)))
-    hit = cast.nearest_intersection(met, ray.pt)
-    if hit is None:
-        seen = Color(*cast.BACKGROUND)
-        lines.append('3. It meets no sphere: the background, white %s.' % _color(seen))
-        return lines + _written(seen)
+    return ray, cast.nearest_intersection(met, ray.pt)
 
+
+def _light_lines(lines, ray, hit, eye, spheres, ambient, light, numbers):
+    """Add the lines of the nearest hit's light (steps 3 to 10) to lines;
+    return the colour, as cast_ray makes it."""
     # 3. The nearest, N and p_e (cast_ray)
     sphere, hit_point = hit
     finish = sphere.finish
@@ -121,7 +135,7 @@ def explain_pixel(scene, column, row, moved=False):
                             _number(highlight), _color(specular)))
     lines.append('10. The colour: ambient%s = %s.'
                  % (' + diffuse + specular' if lit else '', _color(seen)))
-    return lines + _written(seen)
+    return seen
 
 
 def _shadow(p_e, l_dir, light_point, spheres, own, numbers):

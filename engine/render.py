@@ -14,7 +14,7 @@ that provably changes no pixel (the spheres culling.py rules out, the
 highlight where there is none, the rest of a shadow test whose ray leaves
 a sphere from outside). Where a colour could overflow into nan (inf * 0),
 and where a sphere's or the eye's numbers are beyond plain ones
-(collisions.PLAIN_RANGE), the pixel is handed to cast_ray itself.
+(PLAIN_RANGE), the pixel is handed to cast_ray itself.
 
 Ranges: any finite scene. Screen boxes are used for spheres within
 culling.BOX_RANGE, the light buffer, cones and early out for plain
@@ -30,7 +30,7 @@ from collections import namedtuple
 from math import copysign, floor, inf, sqrt
 
 from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
-from collisions import (CANCELLATION, PLAIN_RANGE, cancels, exact_c, is_plain,
+from collisions import (CANCELLATION, SURFACE_TOLERANCE, cancels, exact_c,
                         nearest_root, on_surface)
 from data import Point, Ray, Vector
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
@@ -71,6 +71,20 @@ Shading = namedtuple('Shading', 'cx cy cz ambient_red ambient_green '
 Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away_c mx my mz limit '
                     'reach radius')
 
+# A scene whose numbers are 0 or within this (or nearer 0 than its inverse)
+# never needs collisions' rescaling: every f, radius and direction then stays
+# within collisions.RESCALE_RANGE (a difference of such numbers is 0 or a
+# multiple of 2**-152).
+PLAIN_RANGE = 2.0 ** 100
+
+
+def is_plain(*numbers):
+    """Return True when every one of the numbers is 0 or lies within
+    PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""
+    return all(number == 0.0 or 1 / PLAIN_RANGE <= abs(number) <= PLAIN_RANGE
+               for number in numbers)
+
+
 # With this many spheres or fewer, trying them all beats a light buffer.
 _FEW_SPHERES = 4
 
@@ -90,7 +104,7 @@ class ScenePlan:
     culling).
 
     Each sphere is one of three kinds:
-    - plain (collisions.PLAIN_RANGE): its tests written out inline, culled;
+    - plain (PLAIN_RANGE): its tests written out inline, culled;
     - plain, with the light exactly on its surface (collisions.on_surface):
       shadow rays ask cast.blocks about it, which decides the tie exactly;
     - beyond plain numbers (as far as 1e76, as small as 1e-300): the
@@ -135,7 +149,7 @@ class ScenePlan:
                 light_squared = ((lx - x) * (lx - x) + (ly - y) * (ly - y)
                                  + (lz - z) * (lz - z))
                 ordinary = plain and not (abs(light_squared - radius * radius) <= (
-                    2.0 ** -40 * (light_squared + radius * radius))
+                    SURFACE_TOLERANCE * (light_squared + radius * radius))
                     and on_surface(light_point, sphere_of(numbers)))
                 primary, shadow = _compile_sphere(
                     numbers, scene, ordinary and light_plain, culls, shared)
@@ -193,7 +207,7 @@ _EARLY_C = 2.0 * CANCELLATION * (1.0 + 2.0 ** -20) / (1.0 - 2.0 * CANCELLATION)
 
 
 def _plain(x, y, z, radius):
-    """Return collisions.is_plain(x, y, z, radius), written out."""
+    """Return is_plain(x, y, z, radius), written out."""
     most, least = PLAIN_RANGE, 1 / PLAIN_RANGE
     x, y, z, radius = abs(x), abs(y), abs(z), abs(radius)
     return (x <= most and y <= most and z <= most and radius <= most

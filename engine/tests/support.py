@@ -145,6 +145,20 @@ def tearDownModule():
     _INHERITED.clear()
 
 
+@contextlib.contextmanager
+def hidden(module, *names):
+    """Run the block with the attributes names of module gone, as on a
+    platform that lacks them (os.fork on Windows), and put them back."""
+    saved = {name: getattr(module, name) for name in names if hasattr(module, name)}
+    for name in saved:
+        delattr(module, name)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            setattr(module, name, value)
+
+
 def case_count(count):
     """Return how many cases a random test runs: count, times the whole
     number in RAY_CASTER_TEST_CASES when it is set (for a longer run)."""

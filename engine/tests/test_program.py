@@ -16,11 +16,11 @@ import unittest.mock
 
 import commandline
 import ray_caster
-from engine import image, output, render
+from engine import image, output, processes, render
 from engine.scene import load_scene, read_spheres, sphere_from_line
 from classroom import contract
 
-from engine.tests.support import (case_count, decode_png, ENDINGS,
+from engine.tests.support import (case_count, decode_png, ENDINGS, hidden,
                                   EXPLAIN_HINT, in_temporary_directory,
                                   plain_sphere, ppm_values, processes_naming,
                                   read_bytes, ROOT, run_main, sample,
@@ -140,6 +140,26 @@ class TestRobustness(unittest.TestCase):
     written, hostile input, sizes, signals, and a fuzz test."""
 
     PREVIOUS = b'P3\n1 1\n255\n1\n2\n3\n'
+
+    def test_a_platform_without_fork_resource_or_sighup(self):
+        # Windows has no os.fork, no resource module, no SIGHUP and no
+        # signal masks; macOS no sched_getaffinity. The program renders
+        # in one process there, the course's image byte for byte, with
+        # Ctrl-C and SIGTERM its ending signals.
+        before = {signum: signal.getsignal(signum) for signum in (signal.SIGINT,
+                                                                  signal.SIGTERM)}
+        with hidden(os, 'fork', 'sched_getaffinity'), \
+                hidden(signal, 'SIGHUP', 'pthread_sigmask'), \
+                unittest.mock.patch.dict(sys.modules, {'resource': None}), \
+                in_temporary_directory():
+            self.assertFalse(processes.can_fork())
+            self.assertEqual(processes.ending_signals(), (signal.SIGINT, signal.SIGTERM))
+            code, errors = run_main([sample('casting_test', 'part5.in'), '-j', '2'])
+            self.assertEqual((code, errors), (0, ''))
+            self.assertEqual(read_bytes('image.ppm'),
+                             read_bytes(sample('casting_test', 'part5.ppm')))
+        self.assertEqual({signum: signal.getsignal(signum) for signum in before}, before)
+        self.assertTrue(hasattr(os, 'fork') and hasattr(signal, 'SIGHUP'))
 
     def run_in_directory(self, argv, before=PREVIOUS):
         """Return (exit code, standard error) of main(argv) in a new

@@ -13,7 +13,7 @@ import unittest
 import cast
 import collisions
 import ray_caster
-from engine import culling, processes, render
+from engine import culling, image, processes, render
 from engine.scene import from_objects, load_scene, sphere_from_line
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from vector_math import normalize_vector, vector_from_to
@@ -76,7 +76,7 @@ class TestCulling(unittest.TestCase):
                 ((1e150,), False, True), ((2e150,), False, False)]
         for numbers, plain, boxed in rows:
             with self.subTest(numbers=numbers):
-                self.assertIs(collisions.is_plain(*numbers), plain)
+                self.assertIs(render.is_plain(*numbers), plain)
                 self.assertIs(culling.within_box_range(*numbers), boxed)
 
     def test_culling_never_drops_a_sphere_that_is_hit(self):
@@ -168,6 +168,32 @@ class TestRender(unittest.TestCase):
             self.assertEqual(self.render(spheres, view=view, eye=eye, light=light),
                              self.render(spheres, view=view, eye=eye, light=light,
                                          teaching=True))
+
+    def test_the_fast_path_writes_a_channel_as_cast_does(self):
+        # A sphere filling a one-pixel view, its ambient term v x 1 x 1 = v
+        # and the light behind it: the pixel's channels are v exactly, and
+        # the fast path's inline conversion must give cast.channel_integer's
+        # integer, in P3 and in PNG. The values: each k/255 and the doubles
+        # a unit in the last place either side (where truncation turns),
+        # both ends, beyond.
+        values = [0.0, -0.0, 5e-324, -1.0, 1.0, 2.0, 1e308, -1e308]
+        for k in range(1, 256):
+            edge = k / 255
+            step = math.ldexp(1.0, math.frexp(edge)[1] - 53)
+            values += [edge, edge - step, edge + step]
+        for v in values:
+            sphere = plain_sphere(0.0, 0.0, 0.0, 5.0, color=(v, v / 2, -v),
+                                  finish=(1.0, 0.4, 0.5, 0.05))
+            scene = from_objects(-0.1, 0.1, -0.1, 0.1, 1, 1, Point(0.0, 0.0, -14.0),
+                                 [sphere], Color(1.0, 1.0, 1.0),
+                                 Light(Point(0.0, 0.0, 100.0), Color(1.5, 1.5, 1.5)))
+            plan = render.ScenePlan(scene)
+            expected = [cast.channel_integer(c) for c in (v, v / 2, -v)]
+            with self.subTest(value=v):
+                text = render.fast_rows(plan, 0, 1)
+                self.assertEqual([int(word) for word in text.split()], expected)
+                self.assertEqual(list(render.fast_rows(plan, 0, 1, encoding=image.PNG_DATA)),
+                                 [0] + expected)
 
     def test_fast_path_same_bytes_for_any_number_of_processes(self):
         rng = random.Random(3)
