@@ -23,7 +23,7 @@ import sys
 
 import commandline
 from commandline import shown
-from engine import compare, exact, messages, output, processes, scene
+from engine import exact, messages, output, processes, scene
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
 
@@ -59,14 +59,16 @@ def run(argv):
     for warning in settings.warnings:
         VOICE.warn(warning)
     if settings.mode == 'compare':
+        from engine import compare  # only this mode needs it
         return compare.compare_images(*settings.compare, settings.output, VOICE)
     try:
         output.refuse_overwriting(settings.output, [settings.filename])
         spheres = read_scene(settings.filename)
         if spheres is None:
             return EXIT_ERROR
+        texts = scene.reachable(settings.texts, VOICE.warn)
         prepared = exact.prepare(settings.view, settings.eye, settings.light,
-                                 settings.ambient, spheres, settings.texts)
+                                 settings.ambient, spheres, texts)
         if settings.mode == 'explain':
             return explain(settings, prepared, prepared.spheres is not spheres)
         output.render_image(prepared, settings.output, settings.jobs,
@@ -104,9 +106,10 @@ def explain(settings, prepared, moved):
     """Say how the pixel settings.explain of the prepared scene is made,
     step by step (engine/explain.py); moved: the scene was rebuilt from its
     decimal text. Return the exit code."""
-    from engine import explain as steps  # only this mode needs it
+    from engine import explain as steps, render  # only this mode needs it
     column, row = settings.explain
-    lines = steps.explain_pixel(prepared, column, row, moved)
+    made = render.pixel_channels(render.ScenePlan(prepared), column, row)
+    lines = steps.explain_pixel(prepared, column, row, moved, made)
     return EXIT_OK if VOICE.say('\n'.join(lines)) else EXIT_ERROR
 
 

@@ -166,37 +166,33 @@ class ScreenBins:
     negative, as the intersection test computes it, for every ray."""
 
     def __init__(self, eye, xs, ys, spheres, items=None, cull=True,
-                 everywhere=None, careful=None, plane_z=0.0):
+                 everywhere=None, plane_z=0.0):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
         (sequences, computed on demand if need be) on the plane z = plane_z
         and spheres, a list of (x, y, z, radius) tuples; the pixels list
         items[index] for each sphere (by default its index). cull=False puts
         every sphere in every pixel, and so does everywhere[index] True for
-        one sphere; where careful[index] is True, the pixels its box covers
-        are CAREFUL instead of a list (render.py renders those with
-        cast_ray)."""
+        one sphere."""
         self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
         depth = plane_z - ez  # the z component of every primary ray
         whole = (0, self.width - 1, 0, self.height - 1)
-        careful = careful or [False] * len(spheres)
-        boxes = []  # (index, item, i0, i1, j0, j1, careful)
+        boxes = []  # (index, item, i0, i1, j0, j1)
         if not cull:
-            boxes = [(index, self.items[index]) + whole + (careful[index],)
-                     for index in range(len(spheres))]
+            boxes = [(index, self.items[index]) + whole for index in range(len(spheres))]
         elif depth == 0.0:
             for index, (x, y, z, radius) in enumerate(spheres):
                 fz = ez - z
                 if fz * fz <= radius * radius:
-                    boxes.append((index, self.items[index]) + whole + (careful[index],))
+                    boxes.append((index, self.items[index]) + whole)
         else:
             side = 1.0 if depth > 0.0 else -1.0
             columns = _Monotone(_slopes(xs, ex, abs(depth)))
             rows = _Monotone(_slopes(ys, ey, abs(depth)))
             for index, (x, y, z, radius) in enumerate(spheres):
                 if everywhere is not None and everywhere[index]:
-                    boxes.append((index, self.items[index]) + whole + (careful[index],))
+                    boxes.append((index, self.items[index]) + whole)
                     continue
                 # An overflowing difference makes slope_range give every slope.
                 x_range = slope_range(x - ex, (z - ez) * side, radius)
@@ -206,9 +202,7 @@ class ScreenBins:
                 i0, i1 = columns.span(*x_range)
                 j0, j1 = rows.span(*y_range)
                 if i0 <= i1 and j0 <= j1:
-                    boxes.append((index, self.items[index], i0, i1, j0, j1,
-                                  careful[index]))
-        self.careful = any(box[6] for box in boxes)
+                    boxes.append((index, self.items[index], i0, i1, j0, j1))
         # In the order of their first rows, for the sweep.
         boxes.sort(key=lambda box: box[4])
         self._by_first_row = boxes
@@ -218,7 +212,7 @@ class ScreenBins:
     def boxes(self):
         """Each sphere's box, (index, i0, i1, j0, j1), in scene order."""
         return sorted((index, i0, i1, j0, j1)
-                      for index, _, i0, i1, j0, j1, _ in self._by_first_row)
+                      for index, _, i0, i1, j0, j1 in self._by_first_row)
 
     def _restart(self):
         """Begin the sweep over the rows again from the top."""
@@ -246,8 +240,8 @@ class ScreenBins:
 
     def rows(self, start, stop, first=0, last=None):
         """Yield, for each row from start to stop, a list holding for each
-        pixel of the columns first..last-1 (all by default) None, CAREFUL,
-        or the items of the spheres its ray may meet, in scene order (pixels
+        pixel of the columns first..last-1 (all by default) None or the
+        items of the spheres its ray may meet, in scene order (pixels
         may share one list: it is not to be changed)."""
         last = self.width if last is None else last
         whole = first == 0 and last == self.width
@@ -258,11 +252,11 @@ class ScreenBins:
                 reaching = self._reaching(j, min(stop, (j // _BLOCK_ROWS + 1) * _BLOCK_ROWS))
             pixels = [None] * (last - first)
             if whole:
-                spans = [(item, i0, i1) for _, item, i0, i1, j0, j1, _ in reaching
+                spans = [(item, i0, i1) for _, item, i0, i1, j0, j1 in reaching
                          if j0 <= j <= j1]
             else:
                 spans = [(item, max(i0, first) - first, min(i1, last - 1) - first)
-                         for _, item, i0, i1, j0, j1, _ in reaching
+                         for _, item, i0, i1, j0, j1 in reaching
                          if j0 <= j <= j1 and i0 < last and i1 >= first]
             if len(spans) <= _FEW_SPANS:
                 # Few wide spans (sphere.in's floor covers whole rows): the
@@ -280,20 +274,7 @@ class ScreenBins:
                             pixels[i] = [item]
                         else:
                             pixels[i].append(item)
-            if self.careful:
-                for _, _, i0, i1, j0, j1, careful in reaching:
-                    if careful and j0 <= j <= j1 and i0 < last and i1 >= first:
-                        low, high = max(i0, first) - first, min(i1, last - 1) - first
-                        pixels[low:high + 1] = [CAREFUL] * (high - low + 1)
             yield pixels
-
-
-class _Careful(tuple):
-    """The type of CAREFUL."""
-
-
-# The pixels ScreenBins marks for cast_ray: an empty sequence of its own.
-CAREFUL = _Careful()
 
 
 # Up to this many pixels along an axis, the primary rays' slopes are listed

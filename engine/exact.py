@@ -34,6 +34,7 @@ scaled, and rounded to doubles once; texts are the decimal words as read.
 
 from math import inf
 
+from . import decide
 from .scene import TEXT_ABOVE, Scene, SphereArray
 
 # A scene is moved to its eye where a coordinate is beyond this many times
@@ -99,20 +100,20 @@ def prepare(view, eye, light, ambient, spheres, texts=None):
     colour (floats) and the spheres (a SphereArray, with the texts of the
     lines that keep them); texts: the decimal words of view, eye, light
     and ambient, where they were read from text (by default their floats).
-    Where needs_preparing is False this is the scene as read."""
+    Where needs_preparing is False this is the scene as read, with texts;
+    else the Scene carries the exact scene (exactly.ExactScene), the text
+    that every pixel the floats cannot settle is made from."""
     if not needs_preparing(view, eye, light, ambient, spheres):
         return Scene(tuple(view), 0.0, tuple(eye), spheres, tuple(ambient),
-                     tuple(light))
-    texts = texts or {}
-
-    def exact(name, values):
-        words = texts.get(name) or [None] * len(values)
-        return [_fraction(word, value) for word, value in zip(words, values)]
-
-    eye_at = exact('eye', eye)
-    view_at, light_at, ambient_at = (exact('view', view[:4]), exact('light', light),
-                                     exact('ambient', ambient))
-    rows = [_exact_row(spheres, index) for index in range(len(spheres))]
+                     tuple(light), None, texts or {})
+    exact = decide.exact_scene(view, eye, light, ambient, spheres, texts)
+    eye_at = list(exact.eye)
+    view_at = [exact.min_x, exact.max_x, exact.min_y, exact.max_y]
+    light_at, ambient_at = list(exact.light + exact.light_color), list(exact.ambient)
+    rows = []
+    for index in range(len(spheres)):
+        center, radius, color, finish = exact.sphere(index)
+        rows.append(list(center) + [radius] + list(color) + list(finish))
     if _far(view, eye, light, spheres):
         # The eye to the origin, and everything with it.
         ex, ey, ez = eye_at
@@ -126,29 +127,20 @@ def prepare(view, eye, light, ambient, spheres, texts=None):
         ambient_at, light_at, rows = _balanced_colours(ambient_at, light_at, rows)
     prepared = SphereArray()
     for row in rows:
-        prepared.extend([float(number) for number in row])
-    return Scene(tuple(float(v) for v in view_at) + tuple(view[4:]), float(plane_z),
-                 tuple(float(v) for v in eye_at), prepared,
-                 tuple(float(v) for v in ambient_at), tuple(float(v) for v in light_at))
+        prepared.extend([_double(number) for number in row])
+    return Scene(tuple(map(_double, view_at)) + tuple(view[4:]), _double(plane_z),
+                 tuple(map(_double, eye_at)), prepared, tuple(map(_double, ambient_at)),
+                 tuple(map(_double, light_at)), exact)
 
 
-def _fraction(word, value):
-    """Return the exact value of a number: its decimal word where there is
-    one, else its float's own value."""
-    from fractions import Fraction
-    return Fraction(word) if word is not None else Fraction(value)
-
-
-def _exact_row(spheres, index):
-    """Return the eleven numbers of sphere index as exact Fractions, from
-    its text where the line kept it."""
-    from fractions import Fraction
-    words = spheres.texts.get(index)
-    start = index * SphereArray.FIELDS
-    values = spheres.numbers[start:start + SphereArray.FIELDS]
-    if words is None:
-        return [Fraction(v) for v in values]
-    return [Fraction(word) for word in words]
+def _double(number):
+    """Return the double nearest an exact number; one too large for a
+    double is an infinity of its sign (the renderer's bounds then leave
+    every decision it takes part in to the exact arithmetic)."""
+    try:
+        return float(number)
+    except OverflowError:
+        return inf if number > 0 else -inf
 
 
 def _balanced_colours(ambient, light, rows):

@@ -29,12 +29,14 @@ from vector_math import dot_vector, length_vector, vector_from_to
 from .scene import teaching
 
 
-def explain_pixel(scene, column, row, moved=False):
+def explain_pixel(scene, column, row, moved=False, made=None):
     """Return the lines that explain pixel (column, row) of scene (a
     scene.Scene: the scene as both renderers take it); moved: the scene
     was rebuilt from its decimal text (exact.prepare), which the lines
-    say. column and row count from 0 at the top left and lie in the
-    view."""
+    say; made: the three integers the program's image holds for the pixel
+    (render.pixel_channels), which a last line gives where they are not
+    cast.py's (a decision its doubles cannot settle, decided exactly).
+    column and row count from 0 at the top left and lie in the view."""
     width, height = scene.view[4:]
     eye, spheres, ambient, light = teaching(scene)
     numbers = {id(sphere): index for index, sphere in enumerate(spheres, 1)}
@@ -52,7 +54,13 @@ def explain_pixel(scene, column, row, moved=False):
         lines.append('3. It meets no sphere: the background, white %s.' % _color(seen))
     else:
         seen = _light_lines(lines, ray, hit, eye, spheres, ambient, light, numbers)
-    return lines + _written(seen)
+    lines += _written(seen)
+    if made is not None and tuple(made) != written_channels(lines):
+        lines.append('12. The program decides this pixel exactly from the scene\'s text '
+                     'instead: a decision above lies within the rounding of its doubles '
+                     '(engine/decide.py), and exactly it goes the other way. The image '
+                     'holds %d %d %d.' % tuple(made))
+    return lines
 
 
 def _ray_lines(lines, view, column, row, eye, plane_z, spheres, numbers):
@@ -184,7 +192,7 @@ def _written(seen):
 
 
 def written_channels(lines):
-    """Return the three integers of explain_pixel's last line."""
+    """Return the three integers of explain_pixel's last line (the image's)."""
     return tuple(int(word) for word in lines[-1].rstrip('.').split()[-3:])
 
 

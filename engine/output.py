@@ -237,13 +237,17 @@ def render_image(scene, output, jobs, quiet, warn):
     terminal, the summary unless quiet; raise OSError when it cannot be
     written."""
     start = time.monotonic()
-    plan = render.ScenePlan(scene)
-    progress = Progress(sys.stderr, plan.height, not quiet)
-    try:
-        with replacing(output) as stream:
-            write_image(stream, plan, jobs, image_kind(output), progress)
-    finally:
-        progress.clear()
+    # The plan's objects and the render's make no reference cycles: the
+    # collector would only walk them (2% of bunny_large.in).
+    with processes.collector_paused():
+        plan = render.ScenePlan(scene)
+        plan.warn = warn  # for a channel no precision settles (render.unsettled)
+        progress = Progress(sys.stderr, plan.height, not quiet)
+        try:
+            with replacing(output) as stream:
+                write_image(stream, plan, jobs, image_kind(output), progress)
+        finally:
+            progress.clear()
     if not quiet and _is_terminal(sys.stderr):
         count = len(scene.spheres)
         warn('wrote %s: %d x %d, %d sphere%s, %.2f s'

@@ -1,89 +1,88 @@
-"""The fast renderer: the same image as cast.cast_all_rays, many times faster.
+"""The fast renderer: the image the assignment defines, many times faster
+than cast.cast_all_rays.
 
 ScenePlan compiles a scene once into flat tuples of floats, with what is
 the same for every primary ray (eye - centre, its squared length less the
-radius squared, the ambient term) computed once per sphere and the culling
-structures of culling.py built. fast_rows renders rows with the very float
-operations cast.cast_ray does, in the same order, straight into an image
-encoding (image.P3_TEXT or image.PNG_DATA); tests.py checks that it gives
-the teaching path's bytes on many rays and whole images. cast_chunks
-spreads blocks of rows over forked worker processes.
+radius squared, the ambient term) computed once per sphere, the error
+bounds of decide.py for each sphere, and the culling structures of
+culling.py. fast_rows renders rows with the float operations cast.cast_ray
+does, in its order, straight into an image encoding (image.P3_TEXT or
+image.PNG_DATA), and settles every decision on the way: where a value lies
+within its error bound of a decision (decide.py), the pixel is made
+exactly from the scene's text instead (decide.pixel). The tests check that
+it gives the teaching path's bytes on many rays and whole images of
+ordinary scenes, and the exact path's on stiff ones. cast_chunks spreads
+blocks of rows over worker processes.
 
-The fast path differs from cast_ray in one way only: it leaves out work
-that provably changes no pixel (the spheres culling.py rules out, the
-highlight where there is none, the rest of a shadow test whose ray leaves
-a sphere from outside). Where a colour could overflow into nan (inf * 0),
-and where a sphere's or the eye's numbers are beyond plain ones
-(PLAIN_RANGE), the pixel is handed to cast_ray itself.
-
-Ranges: any finite scene. Screen boxes are used for spheres within
-culling.BOX_RANGE, the light buffer, cones and early out for plain
-spheres, eye, view and light (see ScenePlan); elsewhere every ray tries
-every sphere, as cast_ray does.
+Besides settling the decisions, the fast path leaves out only work that
+provably changes no pixel: the spheres culling.py rules out, the highlight
+where there is none, the rest of a shadow test whose ray leaves a sphere
+from outside.
 
 Key: d = (dx, dy, dz) is a primary ray's direction, f = origin - centre, a,
 b, c the intersection's coefficients (collisions.py), u = (ux, uy, uz) is
-L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums.
+L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums,
+in slots (image.Encoding: a value times 255 SLOTS, plus half a slot).
 """
 
 from collections import namedtuple
-from math import copysign, floor, inf, sqrt
+from math import copysign, inf, isfinite, sqrt
 
-from cast import BACKGROUND, SURFACE_OFFSET, blocks, cast_ray
-from collisions import (CANCELLATION, SURFACE_TOLERANCE, cancels, exact_c,
-                        nearest_root, on_surface)
-from data import Point, Ray, Vector
+from cast import SURFACE_OFFSET, cast_ray, channel_integer
+from collisions import nearest_root
+from data import Ray, Vector
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
-from . import processes
-from .culling import (AWAY_LEAST_B, AWAY_LEAST_C, BOX_RANGE, CAREFUL, NO_CONE,
-                      LightBuffer, ScreenBins, light_cone)
-from .image import P3_TEXT, channel_byte, p3_header
-from .scene import plan_bytes, rows, sphere_of, teaching
+from . import decide, processes
+from .culling import (AWAY_LEAST_B, BOX_RANGE, NO_CONE, LightBuffer, ScreenBins,
+                      light_cone)
+from .image import CAPTURE, P3_TEXT, SLOTS, p3_header
+from .scene import FIELDS, SphereArray, plan_bytes, rows, teaching
+
+# A colour's value times SCALE is its place in the encodings' tables, and
+# NUDGE, added to the ambient term, is half a slot: each slot then holds
+# the values within half a slot of its middle.
+SCALE = 255.0 * SLOTS
+NUDGE = 0.5 / SCALE
 
 
 # ---------------------------------------------------------------- the plan
 #
 # The plan's tuples. Each layout is named once, here: _compile_sphere writes
 # its tuples out from variables of these names and fast_rows unpacks them
-# into these names, in this order (system_tests.py checks both against the
+# into these names, in this order (the tests check both against the
 # layouts). They are plain tuples, which the interpreter builds and unpacks
 # fastest.
 
 # For each primary ray's test of a sphere: f = eye - centre, radius**2,
-# c = f.f - radius**2, and the sphere's Shading.
-Primary = namedtuple('Primary', 'fx fy fz radius_squared c shading')
+# low, below which the ray's discriminant certainly misses the sphere, and
+# the Rest: c = f.f - radius**2, high, above which the ray meets it far
+# enough from grazing for the hit's bounds (decide.sphere_bounds; -inf
+# and inf for a stiff sphere: neither), and the sphere's Shading.
+Primary = namedtuple('Primary', 'fx fy fz radius_squared low rest')
+# What a Primary's test needs only once the ray does not certainly miss.
+Rest = namedtuple('Rest', 'c high shading')
 
-# For a lit point: the centre, the ambient term (where each channel's sum
-# starts), the surface colour, the diffuse fraction, the light colour times
-# the specular fraction, 1/roughness (None: no highlight), the sphere's
-# own Shadow (which its shadow rays do not test) and, in a scene without a
-# light buffer, the Shadows its shadow rays do test, every other sphere's,
-# as a tuple of one group (None: the light buffer gives them).
+# For a lit point: the centre, the ambient term plus NUDGE (where each
+# channel's sum starts), the surface colour, the diffuse fraction, the
+# light colour times the specular fraction, 1/roughness (None: no
+# highlight), the sphere's own Shadow (which its shadow rays do not test),
+# in a scene without a light buffer the Shadows its shadow rays do test,
+# every other sphere's, as a tuple of one group (None: the light buffer
+# gives them), the three integers of an unlit point, and the largest
+# error of a hit's distance from the eye (for two hits about as near).
 Shading = namedtuple('Shading', 'cx cy cz ambient_red ambient_green '
                      'ambient_blue surface_red surface_green surface_blue '
                      'diffuse specular_red specular_green specular_blue '
-                     'exponent own casters')
+                     'exponent own casters unlit error')
+_ERROR_AT = len(Shading._fields) - 1
 
 # For each shadow ray's test of a sphere: the centre, radius**2, the least
-# c for the test's early out (see _early_c), the sphere's culling.light_cone,
-# and the radius (for an exact c).
-Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away_c mx my mz limit '
-                    'reach radius')
-
-# A scene whose numbers are 0 or within this (or nearer 0 than its inverse)
-# never needs collisions' rescaling: every f, radius and direction then stays
-# within collisions.RESCALE_RANGE (a difference of such numbers is 0 or a
-# multiple of 2**-152).
-PLAIN_RANGE = 2.0 ** 100
-
-
-def is_plain(*numbers):
-    """Return True when every one of the numbers is 0 or lies within
-    PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""
-    return all(number == 0.0 or 1 / PLAIN_RANGE <= abs(number) <= PLAIN_RANGE
-               for number in numbers)
-
+# f.f for the test's early out, the sphere's culling.light_cone, and the
+# bounds that settle the rest (decide.blocker_bounds' band, graze, c_error
+# and b_error, as a tuple).
+Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away mx my mz limit_cone '
+                    'reach settle')
 
 # With this many spheres or fewer, trying them all beats a light buffer.
 _FEW_SPHERES = 4
@@ -95,22 +94,39 @@ _COLOUR_RANGE = 1e100
 # most: a scene of as many colours as spheres would gain nothing by more.
 _SHARED_MOST = 1 << 12
 
+# A scene whose numbers are 0 or within this (or nearer 0 than its
+# inverse) is within what the culling's bounds take (see culling.py).
+PLAIN_RANGE = 2.0 ** 100
+
+
+def is_plain(*numbers):
+    """Return True when every one of the numbers is 0 or lies within
+    PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""
+    return all(number == 0.0 or 1 / PLAIN_RANGE <= abs(number) <= PLAIN_RANGE
+               for number in numbers)
+
+
+def _plain(x, y, z, radius):
+    """Return is_plain(x, y, z, radius), written out (once a sphere)."""
+    most, least = PLAIN_RANGE, 1 / PLAIN_RANGE
+    x, y, z, radius = abs(x), abs(y), abs(z), abs(radius)
+    return (x <= most and y <= most and z <= most and radius <= most
+            and (x >= least or x == 0.0) and (y >= least or y == 0.0)
+            and (z >= least or z == 0.0) and (radius >= least or radius == 0.0))
+
 
 class ScenePlan:
-    """A scene compiled for the fast renderer: the view (on the plane z =
-    plane_z), the eye, the light, for each sphere a Primary and a Shadow
-    tuple, and the culling structures, from a scene.Scene. With
-    cull=False every ray tries every sphere in full (to check the
-    culling).
+    """A scene compiled for the fast renderer, from a scene.Scene: the view
+    (on the plane z = plane_z), the eye, the light, for each sphere a
+    Primary and a Shadow tuple, the culling structures, and the exact scene
+    (exactly.ExactScene) that the pixels the floats cannot settle are made
+    from. With cull=False every ray tries every sphere in full (to check
+    the culling).
 
-    Each sphere is one of three kinds:
-    - plain (PLAIN_RANGE): its tests written out inline, culled;
-    - plain, with the light exactly on its surface (collisions.on_surface):
-      shadow rays ask cast.blocks about it, which decides the tie exactly;
-    - beyond plain numbers (as far as 1e76, as small as 1e-300): the
-      pixels its screen box covers are rendered by cast_ray itself, and
-      shadow rays ask cast.blocks about it.
-    An eye or view beyond plain numbers leaves every pixel to cast_ray."""
+    A sphere whose error bounds are too wide to settle its decisions often
+    (decide.sphere_bounds: numbers beyond plain ones, the eye or the light
+    near its surface, a far sphere of a small radius) is stiff: every pixel
+    whose ray may meet it is made exactly."""
 
     def __init__(self, scene, cull=True):
         min_x, max_x, min_y, max_y, width, height = scene.view
@@ -119,60 +135,266 @@ class ScenePlan:
             self.width, self.height, self.plane_z = width, height, plane_z
             self.xs = _Pixels(min_x, (max_x - min_x) / width, width, 1.0)
             self.ys = _Pixels(max_y, (max_y - min_y) / height, height, -1.0)
-            self.scene, self.teaching = scene, None  # (see _cast_ray_pixel)
+            self.scene, self.teaching = scene, None  # (see _float_channels)
+            self._exact = scene.exact  # (see exact)
+            source = scene.exact.spheres if scene.exact is not None else scene.spheres
+            self.source_texts = getattr(source, 'texts', {})
             self.eye = tuple(scene.eye)
             self.light = tuple(scene.light[:3])
             self.light_color = tuple(scene.light[3:])
-            # An eye or view beyond plain numbers: every pixel is cast_ray's.
-            self.cast_every_pixel = not is_plain(min_x, max_x, min_y, max_y,
-                                                 plane_z, *self.eye)
-            culls = cull and not self.cast_every_pixel
+            self.bounds = decide.PlanBounds(scene.view, plane_z, self.eye, scene.light,
+                                            scene.texts)
+            culls = cull and is_plain(min_x, max_x, min_y, max_y, plane_z, *self.eye)
             light_plain = culls and is_plain(*self.light)
-            # Where a colour could overflow, a pixel that comes out nan is
-            # handed to cast_ray.
             self.colour_careful = not within_colour_range(
                 tuple(scene.ambient) + self.light_color)
-            # shadow: the plain spheres' Shadow tuples, culled; in_full: the
-            # others, (data.Sphere, Shadow) for cast.blocks.
-            self.primary, self.shadow, self.in_full = [], [], []
-            bounds, everywhere, careful, near, shared = [], [], [], [], {}
-            lx, ly, lz = self.light
-            light_point = Point(*self.light)
-            for numbers in rows(scene.spheres):
-                x, y, z, radius = numbers[:4]
-                plain = _plain(x, y, z, radius)
-                if plain and not radius * radius > 0.0:
-                    continue  # a sphere of radius 0 is never hit
-                self.colour_careful = (self.colour_careful
-                                       or not within_colour_range(numbers[4:10]))
-                # collisions.on_surface's first look, as it takes it
-                light_squared = ((lx - x) * (lx - x) + (ly - y) * (ly - y)
-                                 + (lz - z) * (lz - z))
-                ordinary = plain and not (abs(light_squared - radius * radius) <= (
-                    SURFACE_TOLERANCE * (light_squared + radius * radius))
-                    and on_surface(light_point, sphere_of(numbers)))
-                primary, shadow = _compile_sphere(
-                    numbers, scene, ordinary and light_plain, culls, shared)
-                self.primary.append(primary)
-                if ordinary:
-                    self.shadow.append(shadow)
-                    near.append((x, y, z, radius))
-                else:
-                    self.in_full.append((sphere_of(numbers), shadow))
-                bounds.append((x, y, z, radius))
-                everywhere.append(not plain and not max(abs(x), abs(y), abs(z), abs(radius))
-                                  <= BOX_RANGE)
-                careful.append(not plain)
-            buffered = light_plain and len(near) > _FEW_SPHERES
-            if not buffered:
-                self.primary = with_casters(self.primary, self.shadow)
-            self.bins = ScreenBins(self.eye, self.xs, self.ys, bounds,
-                                   self.primary, culls, everywhere, careful,
-                                   plane_z)
-            self.light_buffer = (LightBuffer(self.light, near, self.shadow)
-                                 if buffered else None)
+            self._compile(scene, culls, light_plain)
             # The shadow test's early out is proven for plain spheres.
             self.away_b = AWAY_LEAST_B if culls else inf
+
+    def _compile(self, scene, culls, light_plain):
+        """Make every sphere's tuples (a sphere of radius 0 is never hit),
+        the bins and the light buffer: first each sphere's colouring and
+        decide.SphereBounds, which give the plan's largest errors, then
+        its tuples, whose shadow bounds take those."""
+        kept, shared = [], {}  # kept: [index, numbers, f, c, size, colouring, bounds]
+        ex, ey, ez = self.eye
+        texts = self.source_texts
+        gaps, groups = self._gaps(scene), {}
+        for index, numbers in enumerate(rows(scene.spheres)):
+            x, y, z, radius = numbers[:4]
+            if not radius * radius > 0.0 and _plain(x, y, z, radius):
+                continue
+            self.colour_careful = (self.colour_careful
+                                   or not within_colour_range(numbers[4:10]))
+            fx, fy, fz = ex - x, ey - y, ez - z
+            c = (fx * fx + fy * fy + fz * fz) - radius * radius
+            size = max(abs(x), abs(y), abs(z))
+            colouring = shared.get(numbers[4:]) if index not in texts else None
+            if colouring is None:
+                colouring = self._colouring(index, numbers, shared)
+            entry = [index, numbers, (fx, fy, fz), c, size, colouring, None]
+            kept.append(entry)
+            # The spheres of a radius and a colouring, on one side of the
+            # eye, share the bounds of the worst of them.
+            key = (radius, id(colouring), c > 0.0)
+            group = groups.get(key)
+            if group is None:
+                groups[key] = [size, abs(c), [entry]]
+            else:
+                if size > group[0]:
+                    group[0] = size
+                if abs(c) < group[1]:
+                    group[1] = abs(c)
+                group[2].append(entry)
+        self._bound(groups, gaps, scene)
+        own = {id(entry[6]): entry[6] for entry in kept if not entry[6].stiff}.values()
+        self.bounds.own_p_e = max((b.p_e for b in own), default=0.0)
+        self.bounds.own_direction = max((b.direction for b in own), default=0.0)
+        self.channel_error = max((b.channel for b in own), default=0.0)
+        self.indices = [entry[0] for entry in kept]
+        self.kept_bounds = [entry[6] for entry in kept]
+        self.primary, self.shadow = [], []
+        boxes, everywhere, blockers = [], [], {}
+        for (radius, _, _), (size, _, _) in groups.items():  # the largest size a radius
+            blockers[radius] = max(blockers.get(radius, 0.0), size)
+        for radius, size in blockers.items():  # one for the spheres of a radius
+            made = decide.blocker_bounds(self.bounds, radius, size)
+            blockers[radius] = (made[0], made[1:])
+        for index, numbers, f, c, size, colouring, bounds in kept:
+            x, y, z, radius = numbers[:4]
+            coned = light_plain and _plain(x, y, z, radius)
+            settle = blockers[radius]
+            primary, shadow = self._compile_sphere(numbers, f, c, bounds, coned, shared,
+                                                   settle, colouring)
+            self.primary.append(primary)
+            self.shadow.append(shadow)
+            boxes.append((x, y, z, radius))
+            everywhere.append(not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE))
+        buffered = light_plain and len(self.shadow) > _FEW_SPHERES
+        if not buffered:
+            self.primary = with_casters(self.primary, self.shadow)
+        self.bins = ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
+                               everywhere, self.plane_z)
+        self.light_buffer = (LightBuffer(self.light, boxes, self.shadow)
+                             if buffered else None)
+
+    def _bound(self, groups, gaps, scene):
+        """Give each sphere of groups ({key: [largest size, least |c|,
+        entries]}) its decide.SphereBounds: its group's, taken at the
+        group's worst (the gaps to the light and the eye of the scene's box,
+        or the least of the group's own), or where those make it stiff, its
+        own."""
+        for (radius, _, outside), (size, least_c, entries) in groups.items():
+            colouring = entries[0][1][4:]
+            if gaps is None:
+                light_gap = min(decide.shell_gap(self.light, e[1], radius) for e in entries)
+                view_gap = min(decide.shell_gap(self.eye, e[1], radius) for e in entries)
+            else:
+                light_gap, view_gap = gaps
+            bounds = decide.sphere_bounds(self.bounds, radius, size,
+                                          least_c if outside else -least_c, colouring,
+                                          scene.ambient, self.light_color, light_gap, view_gap)
+            for entry in entries:
+                entry[6] = bounds
+            if bounds.stiff and len(entries) > 1:
+                for entry in entries:
+                    numbers = entry[1]
+                    entry[6] = decide.sphere_bounds(
+                        self.bounds, radius, entry[4], entry[3], colouring, scene.ambient,
+                        self.light_color, decide.shell_gap(self.light, numbers, radius),
+                        decide.shell_gap(self.eye, numbers, radius))
+
+    def _gaps(self, scene):
+        """Return (the light's, the eye's) distance from the box that holds
+        every sphere's shell (the sphere grown by 0.01), and set the
+        scene's extent (for shadow rays); None when either lies in the box
+        (each sphere then takes its own)."""
+        if isinstance(scene.spheres, SphereArray):  # its columns, read in C
+            numbers = scene.spheres.numbers
+            columns = [numbers[k::FIELDS] for k in range(4)]
+        else:
+            columns = list(zip(*[n[:4] for n in rows(scene.spheres)])) or [()] * 4
+        if not columns[0]:
+            self.bounds.extent = 0.0
+            return None
+        grown = max(map(abs, columns[3])) + 0.01
+        low = [min(column) - grown for column in columns[:3]]
+        high = [max(column) + grown for column in columns[:3]]
+        self.bounds.extent = 1.8 * max(map(abs, low + high)) + 0.01
+        gaps = (decide.box_gap(self.light, low, high), decide.box_gap(self.eye, low, high))
+        return gaps if gaps[0] > 0.0 and gaps[1] > 0.0 else None
+
+    @property
+    def exact(self):
+        """The scene's exact numbers (exactly.ExactScene), made when first
+        asked for (only a pixel made exactly asks)."""
+        if self._exact is None:
+            scene = self.scene
+            self._exact = decide.exact_scene(scene.view, scene.eye, scene.light,
+                                             scene.ambient, scene.spheres, scene.texts)
+        return self._exact
+
+    @property
+    def index_of(self):
+        """{id of a Primary, Shadow or Shading: the sphere's index in the
+        scene}, made when first asked for (only the pixels made exactly
+        ask)."""
+        if getattr(self, '_index_of', None) is None:
+            found = {}
+            for primary, shadow, index in zip(self.primary, self.shadow, self.indices):
+                found[id(primary)] = found[id(shadow)] = found[id(primary[-1][-1])] = index
+            self._index_of = found
+        return self._index_of
+
+    @property
+    def bounds_of(self):
+        """{id of a Shading: its sphere's decide.SphereBounds}."""
+        if getattr(self, '_bounds_of', None) is None:
+            self._bounds_of = {id(primary[-1][-1]): bounds for primary, bounds
+                               in zip(self.primary, self.kept_bounds)}
+        return self._bounds_of
+
+    def _colouring(self, index, numbers, shared):
+        """Return the floats a sphere's shading shares with the spheres of
+        its colour and finish (shared, a dict, keeps them): the ambient term
+        plus NUDGE (or, where no light changes a channel, its integer's
+        middle), the surface colour, the diffuse fraction, the light colour
+        times the specular fraction, 1/roughness (None: no highlight) and
+        the integers of an unlit point."""
+        key = numbers[4:]  # the colour and the finish
+        if 0.0 in key:  # -0.0 == 0.0: keep their signs apart
+            key += tuple(copysign(1.0, value) for value in key)
+        texts = self.source_texts
+        colouring = None if index in texts else shared.get(key)
+        if colouring is not None:
+            return colouring
+        (surface_r, surface_g, surface_b, ambient, diffuse, specular,
+         roughness) = numbers[4:]
+        light_r, light_g, light_b = self.light_color
+        has_highlight = roughness > 0.0 and specular != 0.0
+        unlit = self._unlit(index, numbers)
+        starts = []
+        for surface, ambient_light, light, k in zip(
+                (surface_r, surface_g, surface_b), self.scene.ambient,
+                (light_r, light_g, light_b), unlit):
+            if light * surface * diffuse == 0.0 and (
+                    not has_highlight or light * specular == 0.0):
+                starts.append((k + 0.5) / 255.0)  # lit or not, the same integer
+            else:
+                starts.append(surface * ambient * ambient_light + NUDGE)
+        colouring = (
+            starts[0], starts[1], starts[2], surface_r, surface_g, surface_b,
+            diffuse, light_r * specular, light_g * specular,
+            light_b * specular, 1.0 / roughness if has_highlight else None, unlit)
+        if len(shared) < _SHARED_MOST and index not in texts:
+            shared[key] = colouring
+        return colouring
+
+    def _compile_sphere(self, numbers, f, c, bounds, coned, shared, settle, colouring):
+        """Return the Primary and the Shadow tuple of a sphere (its numbers,
+        f = eye - centre, c, its decide.SphereBounds; the light cone only
+        where coned; settle its decide.blocker_bounds; its colouring). Each
+        tuple is written out from variables named as its layout's fields;
+        spheres of one radius share its square's float (shared keeps it)."""
+        x, y, z, radius = numbers[:4]
+        lx, ly, lz = self.light
+        sx, sy, sz = x, y, z
+        radius_squared = shared.setdefault(radius * radius, radius * radius)
+        mx, my, mz, limit_cone, reach = (light_cone((lx, ly, lz), (sx, sy, sz), radius)
+                                         if coned else NO_CONE)
+        away, settle = settle
+        shadow = (sx, sy, sz, radius_squared, away, mx, my, mz, limit_cone, reach, settle)
+
+        cx, cy, cz = x, y, z
+        (ambient_red, ambient_green, ambient_blue, surface_red, surface_green,
+         surface_blue, diffuse, specular_red, specular_green, specular_blue,
+         exponent, unlit) = colouring
+        own = shadow
+        casters = None  # see with_casters
+        error = bounds.distance
+        shading = (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
+                   surface_red, surface_green, surface_blue, diffuse,
+                   specular_red, specular_green, specular_blue, exponent, own,
+                   casters, unlit, error)
+
+        fx, fy, fz = f
+        # certainly missed below low; met, and far enough from grazing for
+        # the hit's bounds, above high
+        low, high = -bounds.band, bounds.graze
+        rest = (c, high, shading)
+        primary = (fx, fy, fz, radius_squared, low, rest)
+        return primary, shadow
+
+    def _unlit(self, index, numbers):
+        """Return the three integers of an unlit point of sphere index: its
+        ambient term, truncated, each settled in floats when it is more
+        than its rounding from an integer, else exactly from the text."""
+        channels = []
+        for surface, ambient_light in zip(numbers[4:7], self.scene.ambient):
+            value = surface * numbers[7] * ambient_light * 255.0
+            if isfinite(value) and abs(value - round(value)) > 1e-13 * abs(value) + 1e-300:
+                channels.append(channel_integer(value / 255.0))
+            else:
+                channels = None
+                break
+        if channels is not None:
+            return tuple(channels)
+        # an integer, or near one: the text says
+        if self.scene.exact is not None:  # rebuilt from its text
+            _, _, colour, finish = self.exact.sphere(index)
+            return tuple(_truncated(s * finish[0] * a * 255)
+                         for s, a in zip(colour, self.exact.ambient))
+        words = self.source_texts.get(index) or [None] * 11
+        ambient_words = (self.scene.texts or {}).get('ambient') or [None] * 3
+        return decide.exact_ambient(
+            [(s, numbers[7], a) for s, a in zip(numbers[4:7], self.scene.ambient)],
+            [(w, words[7], a) for w, a in zip(words[4:7], ambient_words)])
+
+
+def _truncated(value):
+    """Return an exact value (times 255) truncated and capped to 0..255."""
+    return 255 if value >= 255 else 0 if value <= 0 else int(value)
 
 
 def with_casters(primaries, shadows):
@@ -180,39 +402,15 @@ def with_casters(primaries, shadows):
     of shadows other than its own, as one group. (Without it each lit point
     would try its own sphere only to pass over it: 2% of sphere.in.)"""
     own_at, casters_at = Shading._fields.index('own'), Shading._fields.index('casters')
-    shading_at = Primary._fields.index('shading')
     made = []
     for primary in primaries:
-        shading = primary[shading_at]
+        *start, rest = primary
+        *within, shading = rest
         own = shading[own_at]
         casters = (tuple(shadow for shadow in shadows if shadow is not own),)
-        made.append(primary[:shading_at] + (shading[:casters_at] + (casters,),)
-                    + primary[shading_at + 1:])
+        shading = shading[:casters_at] + (casters,) + shading[casters_at + 1:]
+        made.append(tuple(start) + (tuple(within) + (shading,),))
     return made
-
-
-def _early_c(radius_squared):
-    """Return the least c, as computed, for which the shadow test's early
-    out holds: above AWAY_LEAST_C (see culling), and high enough that
-    collisions.cancels(c, f.f, radius**2) is False, where the teaching path
-    keeps the plain c. With K = CANCELLATION and u the unit roundoff, c's
-    rounding gives f.f <= c/(1 - u) + radius**2, so cancels' K * (f.f +
-    radius**2) stays below K (1 + u)**2 (c/(1 - u) + 2 radius**2), which
-    c exceeds once c (1 - 2K) > 2K (1 + 2**-20) radius**2 (_EARLY_C, two
-    roundings, far inside the 2**-20)."""
-    return max(AWAY_LEAST_C, _EARLY_C * radius_squared)
-
-
-_EARLY_C = 2.0 * CANCELLATION * (1.0 + 2.0 ** -20) / (1.0 - 2.0 * CANCELLATION)
-
-
-def _plain(x, y, z, radius):
-    """Return is_plain(x, y, z, radius), written out."""
-    most, least = PLAIN_RANGE, 1 / PLAIN_RANGE
-    x, y, z, radius = abs(x), abs(y), abs(z), abs(radius)
-    return (x <= most and y <= most and z <= most and radius <= most
-            and (x >= least or x == 0.0) and (y >= least or y == 0.0)
-            and (z >= least or z == 0.0) and (radius >= least or radius == 0.0))
 
 
 def within_colour_range(factors):
@@ -249,128 +447,103 @@ class _Pixels:
         return [start - index * step for index in range(first, last)]
 
 
-def _compile_sphere(numbers, scene, coned, early, shared):
-    """Return the Primary and the Shadow tuple of the sphere of numbers in
-    the scene (the light cone only where coned, the shadow test's early out
-    only where early). Each tuple is written out from variables
-    named as its layout's fields. Spheres of the same colour and finish
-    share the float objects of their shading (shared, a dict, keeps them)."""
-    (x, y, z, radius, surface_r, surface_g, surface_b, ambient, diffuse,
-     specular, roughness) = numbers
-    ex, ey, ez = scene.eye
-    ambient_r, ambient_g, ambient_b = scene.ambient
-    lx, ly, lz, light_r, light_g, light_b = scene.light
-    sx, sy, sz = x, y, z
-    radius_squared = shared.get(radius * radius, radius * radius)
-    mx, my, mz, limit, reach = (
-        light_cone((lx, ly, lz), (sx, sy, sz), radius)
-        if coned else NO_CONE)
-    away_c = _early_c(radius_squared) if early else inf
-    shadow = (sx, sy, sz, radius_squared, away_c, mx, my, mz, limit, reach,
-              radius)
-
-    key = numbers[4:]  # the colour and the finish
-    if 0.0 in key:  # -0.0 == 0.0: keep their signs apart
-        key += tuple(copysign(1.0, value) for value in key)
-    colouring = shared.get(key)
-    if colouring is None:
-        has_highlight = roughness > 0.0 and specular != 0.0
-        colouring = (
-            surface_r * ambient * ambient_r, surface_g * ambient * ambient_g,
-            surface_b * ambient * ambient_b, surface_r, surface_g, surface_b,
-            diffuse, light_r * specular, light_g * specular,
-            light_b * specular, 1.0 / roughness if has_highlight else None)
-        if len(shared) < _SHARED_MOST:
-            shared[key] = colouring
-            shared.setdefault(radius_squared, radius_squared)
-    cx, cy, cz = x, y, z
-    (ambient_red, ambient_green, ambient_blue, surface_red, surface_green,
-     surface_blue, diffuse, specular_red, specular_green, specular_blue,
-     exponent) = colouring
-    own = shadow
-    casters = None  # see with_casters
-    shading = (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
-               surface_red, surface_green, surface_blue, diffuse,
-               specular_red, specular_green, specular_blue, exponent, own,
-               casters)
-
-    fx = ex - x
-    fy = ey - y
-    fz = ez - z
-    f_squared = fx * fx + fy * fy + fz * fz
-    c = f_squared - radius_squared
-    if cancels(c, f_squared, radius_squared):
-        c = exact_c(Vector(fx, fy, fz), radius)
-    primary = (fx, fy, fz, radius_squared, c, shading)
-    return primary, shadow
-
-
 # ---------------------------------------------------------------- the rows
+
+class Careful(Exception):
+    """A decision of the pixel lies within its error bound: it is made
+    exactly (decide.pixel)."""
+
 
 def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
     """Return the rows start..stop-1 of the image, or of them the columns
-    first..last-1, in encoding (image.P3_TEXT or image.PNG_DATA): the bytes
-    cast.cast_all_rays gives, rendered by the fast path.
+    first..last-1, in encoding (image.P3_TEXT or image.PNG_DATA): the image
+    the assignment defines, rendered by the fast path, every decision
+    settled (see the module)."""
+    last = plan.width if last is None else last
+    ex = plan.eye[0]
+    dxs = [x - ex for x in plan.xs.span(first, last)]
+    dx_dxs = [dx * dx for dx in dxs]
+    pixels = list(plan.bins.rows(start, stop, first, last))
+    out = _cast(plan, [(j, zip(dxs, dx_dxs, row)) for j, row in
+                       zip(range(start, stop), pixels)],
+                encoding, encoding.row_start if first == 0 else None, first, dxs)
+    text = encoding.join(out)
+    if encoding.mark in text:
+        text = _settled(plan, text, start, first, dxs, pixels, encoding)
+    return encoding.finish(text)
+
+
+def _cast(plan, rows, encoding, row_start, first, dxs):
+    """Return the pieces of rows, each (j, pixels) with pixels (dx, dx * dx,
+    candidates) of row j, in encoding, row_start before each row (or
+    None); the columns' dx are dxs, from column first on (a pixel made
+    exactly finds its column there).
 
     This mirrors cast_ray with sphere_intersection_t, nearest_intersection
     and in_shadow written out inline: a function call per pixel or per
     sphere costs as much as the arithmetic it would save (6% on sphere.in
     for the nearest hit). Each block names the function it mirrors, and
     vector_math's length and normalize are called only where a squared
-    length leaves the range of their fast branch. Each channel becomes a
-    byte as image.channel_byte makes it, as the pixel is done."""
-    last = plan.width if last is None else last
-    if plan.cast_every_pixel:
-        return _cast_ray_rows(plan, start, stop, first, last, encoding)
+    length leaves the range of their fast branch. Each decision is tested
+    against its bound on the way (decide.py), and each channel becomes its
+    slot in the encoding's table (image.Encoding) as the pixel is done; a
+    pixel any of whose decisions the floats cannot settle is made exactly
+    (Careful)."""
     ex, ey, ez = plan.eye
     dz = plan.plane_z - ez
     dz_dz = dz * dz
     light_buffer = plan.light_buffer
     every_sphere = (plan.shadow,)
-    in_full = plan.in_full
     away_b = plan.away_b
     colour_careful = plan.colour_careful
     lx, ly, lz = plan.light
     light_red, light_green, light_blue = plan.light_color
-    tokens = encoding.tokens
-    top, bottom = tokens[255], tokens[0]
-    white = encoding.join([tokens[channel_byte(value)] for value in BACKGROUND])
-    dxs = [x - ex for x in plan.xs.span(first, last)]
-    dx_dxs = [dx * dx for dx in dxs]
-    row_start = encoding.row_start if first == 0 else None
+    tokens, base, floor_of, limit = (encoding.tokens, encoding.base, encoding.floor_of,
+                                     encoding.limit)
+    top, bottom = base[255], base[0]
+    white = encoding.join([base[255]] * 3)
+    capture = encoding is CAPTURE
+    colour_careful = colour_careful or capture  # (capture: see _settled)
+    # The bounds the decisions are tested against (decide.py).
+    margin, unit, error_at = decide.MARGIN, decide.UNIT, _ERROR_AT
+    # the light's distance from p_e: off by at most this
+    light_error = plan.bounds.own_p_e + 4 * decide.UNIT * (plan.bounds.light + plan.bounds.extent)
     # The module's names the pixel loop reads, as locals (faster to load: 1%
     # of sphere.in).
-    smallest, offset, infinity = SMALLEST_SAFE_SQUARE, SURFACE_OFFSET, inf
-    root_of, floor_of = sqrt, floor
+    smallest, offset, infinity, scale = SMALLEST_SAFE_SQUARE, SURFACE_OFFSET, inf, SCALE
+    root_of = sqrt
     out = []
     append = out.append
-    for j, pixels in zip(range(start, stop), plan.bins.rows(start, stop, first, last)):
+    for j, pixels in rows:
         if row_start is not None:
             append(row_start)
         dy = plan.ys[j] - ey
         dy_dy = dy * dy
-        for dx, dx_dx, candidates in zip(dxs, dx_dxs, pixels):
+        for dx, dx_dx, candidates in pixels:
             if candidates is None:
                 append(white)
                 continue
             a = dx_dx + dy_dy + dz_dz
-            if not a > 0.0:
-                append(white)
-                continue
-            # nearest_intersection over sphere_intersection_t
-            hit = None
-            for fx, fy, fz, radius_squared, c, shading in candidates:
-                b = fx * dx + fy * dy + fz * dz
-                k = b / a
-                qx, qy, qz = fx - dx * k, fy - dy * k, fz - dz * k
-                discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
-                if discriminant < 0.0:
+            try:
+                if not a > 0.0:  # a ray of no direction meets nothing
+                    if dx or dy or dz:
+                        raise Careful  # its squares underflowed: it has one
+                    append(white)
                     continue
-                root = root_of(a * discriminant)  # collisions.nearest_root
-                q = -(b + root) if b >= 0.0 else root - b
-                if q == 0.0:
-                    t = 0.0
-                else:
+                # nearest_intersection over sphere_intersection_t
+                hit = None
+                for fx, fy, fz, radius_squared, low, rest in candidates:
+                    b = fx * dx + fy * dy + fz * dz
+                    k = b / a
+                    qx, qy, qz = fx - dx * k, fy - dy * k, fz - dz * k
+                    discriminant = radius_squared - (qx * qx + qy * qy + qz * qz)
+                    if discriminant < low:
+                        continue  # certainly missed
+                    c, high, shading = rest
+                    if not discriminant > high:
+                        raise Careful  # grazed, or missed by less than rounding
+                    root = root_of(a * discriminant)  # collisions.nearest_root
+                    q = -(b + root) if b >= 0.0 else root - b
                     near, far = c / q, q / a
                     if far < near:
                         near, far = far, near
@@ -380,113 +553,126 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                         t = far
                     else:
                         continue
-                px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
+                    px, py, pz = ex + dx * t, ey + dy * t, ez + dz * t
+                    if hit is None:
+                        # The first hit needs no distance unless another follows.
+                        hit, hit_distance, hit_discriminant = shading, None, discriminant
+                        hx, hy, hz = px, py, pz
+                        continue
+                    if hit_distance is None:
+                        hit_distance = _distance(hx - ex, hy - ey, hz - ez)
+                    distance = _distance(px - ex, py - ey, pz - ez)
+                    tie = shading[error_at] + hit[error_at]
+                    if distance < hit_distance - tie:
+                        hit, hit_distance, hit_discriminant = shading, distance, discriminant
+                        hx, hy, hz = px, py, pz
+                    elif distance <= hit_distance + tie:
+                        if not _one_place(plan, hit, shading):
+                            raise Careful  # a tie, within the distances' errors
+                        if plan.index_of[id(shading)] < plan.index_of[id(hit)]:
+                            hit = shading  # the same sphere twice: the first in the file
                 if hit is None:
-                    # The first hit needs no distance unless another follows.
-                    hit, hit_distance = shading, None
-                    hx, hy, hz = px, py, pz
-                    continue
-                if hit_distance is None:
-                    hit_distance = _distance(hx - ex, hy - ey, hz - ez)
-                distance = _distance(px - ex, py - ey, pz - ez)
-                if distance < hit_distance:
-                    hit, hit_distance = shading, distance
-                    hx, hy, hz = px, py, pz
-            if hit is None:
-                if candidates is CAREFUL:  # see ScenePlan: cast_ray's own
-                    append(_encoded(encoding, *_cast_ray_pixel(plan, dx, dy, dz)))
-                else:
                     append(white)
-                continue
-            (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
-             surface_red, surface_green, surface_blue, diffuse,
-             specular_red, specular_green, specular_blue, exponent, own,
-             casters) = hit
-            red, green, blue = ambient_red, ambient_green, ambient_blue
-            # sphere_normal_at_point, then p_e
-            nx, ny, nz = hx - cx, hy - cy, hz - cz
-            normal_square = nx * nx + ny * ny + nz * nz
-            if smallest <= normal_square < infinity:
-                inverse = 1.0 / root_of(normal_square)
-                nx, ny, nz = nx * inverse, ny * inverse, nz * inverse
-            else:
-                nx, ny, nz = _unit(nx, ny, nz)
-            pex = hx + nx * offset
-            pey = hy + ny * offset
-            pez = hz + nz * offset
-            # L_dir and the distance to the light
-            tx, ty, tz = lx - pex, ly - pey, lz - pez
-            square = tx * tx + ty * ty + tz * tz
-            if smallest <= square < infinity:
-                light_distance = root_of(square)
-                inverse = 1.0 / light_distance
-                ux, uy, uz = tx * inverse, ty * inverse, tz * inverse
-            else:
-                light_distance = length_vector(Vector(tx, ty, tz))
-                ux, uy, uz = _unit(tx, ty, tz)
-            l_dot_n = nx * ux + ny * uy + nz * uz
-            # in_shadow over sphere_intersection_t. (Each test is written
-            # so that its jump is short: a float comparison before a long
-            # jump is not specialized, and costs several times as much.)
-            if not l_dot_n > 0.0:
-                blocked = True
-            else:
-                blocked = False
-                a = None  # L_dir . L_dir, once a test needs it
-                groups = (casters if light_buffer is None else
-                          light_buffer.candidates(pex, pey, pez) or every_sphere)
-                for group in groups:
-                    for shadow in group:
-                        (sx, sy, sz, radius_squared, away_c,
-                         mx, my, mz, limit, reach, radius) = shadow
-                        if shadow is own:
-                            continue  # in_shadow tests other spheres only
-                        if (light_distance < reach
-                                and ux * mx + uy * my + uz * mz > limit):
-                            # Outside the sphere's light_cone (p_e lies on
-                            # its own sphere, so inside that one's cone).
-                            continue
-                        fx, fy, fz = pex - sx, pey - sy, pez - sz
-                        shadow_b = fx * ux + fy * uy + fz * uz
-                        f_squared = fx * fx + fy * fy + fz * fz
-                        shadow_c = f_squared - radius_squared
-                        if shadow_b > away_b and shadow_c > away_c:
-                            # From outside (c > 0, and as computed, not
-                            # cancelled: see _early_c), heading away from
-                            # the centre (b > 0): both roots are negative,
-                            # and the thresholds keep c/q and q/a from
-                            # rounding to zero. As computed, no hit.
-                            continue
-                        if a is None:
-                            a = ux * ux + uy * uy + uz * uz
-                        if not a > 0.0:
-                            continue  # no direction: in_shadow finds nothing
-                        k = shadow_b / a
-                        qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
-                        discriminant = radius_squared - (qx * qx + qy * qy
-                                                         + qz * qz)
-                        if discriminant < 0.0:
-                            continue
-                        if not (abs(shadow_c) > CANCELLATION * (f_squared + radius_squared)
-                                or not f_squared < infinity):
-                            # collisions.cancels: c computed exactly
-                            shadow_c = exact_c(Vector(fx, fy, fz), radius)
-                        t = nearest_root(a, shadow_b, shadow_c, discriminant)
-                        if t is None:
-                            continue
-                        if _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
-                                     (pez + uz * t) - pez) < light_distance:
-                            blocked = True
+                    continue
+                (cx, cy, cz, ambient_red, ambient_green, ambient_blue,
+                 surface_red, surface_green, surface_blue, diffuse,
+                 specular_red, specular_green, specular_blue, exponent, own,
+                 casters, unlit, error) = hit
+                # sphere_normal_at_point, then p_e
+                nx, ny, nz = hx - cx, hy - cy, hz - cz
+                normal_square = nx * nx + ny * ny + nz * nz
+                if smallest <= normal_square < infinity:
+                    inverse = 1.0 / root_of(normal_square)
+                    nx, ny, nz = nx * inverse, ny * inverse, nz * inverse
+                else:
+                    nx, ny, nz = _unit(nx, ny, nz)
+                pex = hx + nx * offset
+                pey = hy + ny * offset
+                pez = hz + nz * offset
+                # L_dir and the distance to the light
+                tx, ty, tz = lx - pex, ly - pey, lz - pez
+                square = tx * tx + ty * ty + tz * tz
+                if smallest <= square < infinity:
+                    light_distance = root_of(square)
+                    inverse = 1.0 / light_distance
+                    ux, uy, uz = tx * inverse, ty * inverse, tz * inverse
+                else:
+                    light_distance = length_vector(Vector(tx, ty, tz))
+                    ux, uy, uz = _unit(tx, ty, tz)
+                l_dot_n = nx * ux + ny * uy + nz * uz
+                # in_shadow over sphere_intersection_t. (Each test is written
+                # so that its jump is short: a float comparison before a long
+                # jump is not specialized, and costs several times as much.)
+                if not l_dot_n > margin:
+                    if l_dot_n >= -margin:
+                        raise Careful  # the light about on the surface's plane
+                    blocked = True
+                else:
+                    blocked = False
+                    a = None  # L_dir . L_dir, once a test needs it
+                    groups = (casters if light_buffer is None else
+                              light_buffer.candidates(pex, pey, pez) or every_sphere)
+                    for group in groups:
+                        for shadow in group:
+                            (sx, sy, sz, radius_squared, away, mx, my, mz, limit_cone,
+                             reach, settle) = shadow
+                            if shadow is own:
+                                continue  # in_shadow tests other spheres only
+                            if (light_distance < reach
+                                    and ux * mx + uy * my + uz * mz > limit_cone):
+                                # Outside the sphere's light_cone (p_e lies on
+                                # its own sphere, so inside that one's cone).
+                                continue
+                            fx, fy, fz = pex - sx, pey - sy, pez - sz
+                            shadow_b = fx * ux + fy * uy + fz * uz
+                            f_squared = fx * fx + fy * fy + fz * fz
+                            if shadow_b > away_b and f_squared > away:
+                                # From outside, with room to spare, heading
+                                # away from the centre: both roots negative.
+                                continue
+                            if a is None:
+                                a = ux * ux + uy * uy + uz * uz
+                            k = shadow_b / a
+                            qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
+                            discriminant = radius_squared - (qx * qx + qy * qy
+                                                             + qz * qz)
+                            band, graze, c_error, b_error = settle
+                            if discriminant < -band:
+                                continue  # certainly missed
+                            shadow_c = f_squared - radius_squared
+                            if (not discriminant > band + band
+                                    or not abs(shadow_c) > c_error):
+                                raise Careful  # grazed, or p_e about on its surface
+                            if shadow_c > 0.0:  # from outside: roots of the sign of -b
+                                if not abs(shadow_b) > b_error:
+                                    raise Careful
+                                if shadow_b > 0.0:
+                                    continue
+                            t = nearest_root(a, shadow_b, shadow_c, discriminant)
+                            if t is None:
+                                continue
+                            distance = _distance((pex + ux * t) - pex, (pey + uy * t) - pey,
+                                                 (pez + uz * t) - pez)
+                            # t's error: c's, and q's by b's and the
+                            # discriminant's (graze / sqrt(discriminant))
+                            tie = ((c_error / abs(shadow_c) + (b_error + graze / root_of(
+                                discriminant)) / root_of(abs(shadow_c)) + 8 * unit)
+                                * distance + light_error)
+                            if abs(distance - light_distance) <= tie:
+                                raise Careful  # about at the light
+                            if distance < light_distance:
+                                blocked = True
+                                break
+                        if blocked:
                             break
-                    if blocked:
-                        break
-                if in_full and not blocked:
-                    blocked = _blocked_in_full(in_full, own, pex, pey, pez, ux, uy,
-                                               uz, plan.light, light_distance)
-            if not blocked:
-                red += l_dot_n * light_red * surface_red * diffuse
-                green += l_dot_n * light_green * surface_green * diffuse
-                blue += l_dot_n * light_blue * surface_blue * diffuse
+                if blocked:
+                    append(base[unlit[0]])
+                    append(base[unlit[1]])
+                    append(base[unlit[2]])
+                    continue
+                red = ambient_red + l_dot_n * light_red * surface_red * diffuse
+                green = ambient_green + l_dot_n * light_green * surface_green * diffuse
+                blue = ambient_blue + l_dot_n * light_blue * surface_blue * diffuse
                 if exponent is not None:
                     highlight = _specular_highlight(
                         nx, ny, nz, ux, uy, uz, l_dot_n, pex - ex, pey - ey,
@@ -495,31 +681,70 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
                         red += specular_red * highlight
                         green += specular_green * highlight
                         blue += specular_blue * highlight
-            if colour_careful and (red != red or green != green or blue != blue):
-                # A colour overflowed into nan (inf * 0): cast_ray's
-                # utility.product knows better, and so few pixels go there
-                # that its cost does not matter.
-                red, green, blue = _cast_ray_pixel(plan, dx, dy, dz)
-            # image.channel_byte. Float constants and math.floor keep each
-            # step on the interpreter's fast float paths, where a float met
-            # with an int, and int(), take slow general ones (floor is int
-            # for these positive values).
-            red, green, blue = red * 255.0, green * 255.0, blue * 255.0
-            append(tokens[floor_of(red)] if 0.0 < red < 255.0
-                   else top if red >= 255.0 else bottom)
-            append(tokens[floor_of(green)] if 0.0 < green < 255.0
-                   else top if green >= 255.0 else bottom)
-            append(tokens[floor_of(blue)] if 0.0 < blue < 255.0
-                   else top if blue >= 255.0 else bottom)
-    return encoding.join(out)
+                    elif highlight:
+                        raise Careful  # R . V_dir about 0
+                if colour_careful:
+                    if not isfinite(red + green + blue):  # a colour overflowed
+                        red, green, blue = _overflowed(plan, hit, red, green, blue)
+                    if capture:  # what _settled needs to bound the channels
+                        append((hit, hit_discriminant, light_distance,
+                                0.0 if exponent is None or not highlight > 0.0 else highlight,
+                                pex - ex, pey - ey, pez - ez))
+                # cast.channel_integer, through the encoding's table of
+                # slots (float constants and math.floor keep each step on
+                # the interpreter's fast float paths, where a float met with
+                # an int, and int(), take slow general ones).
+                red, green, blue = red * scale, green * scale, blue * scale
+                append(tokens[floor_of(red)] if 0.0 < red < limit
+                       else top if red >= limit else bottom)
+                append(tokens[floor_of(green)] if 0.0 < green < limit
+                       else top if green >= limit else bottom)
+                append(tokens[floor_of(blue)] if 0.0 < blue < limit
+                       else top if blue >= limit else bottom)
+            except Careful:
+                for channel in _exact_pixel(plan, first + dxs.index(dx), j, candidates):
+                    append(base[channel])
+    return out
+
+
+def _one_place(plan, first, second):
+    """Return True when the spheres of the Shadings first and second are
+    one sphere, in place and size, exactly (the same numbers, and the same
+    words where a word is kept): every ray meets them at one point."""
+    places = getattr(plan, '_places', None)
+    if places is None:
+        texts, places = plan.source_texts, {}
+        numbers = [tuple(row[:4]) for row in rows(plan.scene.spheres)]
+        for primary, index in zip(plan.primary, plan.indices):
+            words = tuple((texts.get(index) or [None] * 4)[:4])
+            places[id(primary[-1][-1])] = numbers[index] + words
+        plan._places = places
+    return places[id(first)] == places[id(second)]
+
+
+def _overflowed(plan, shading, red, green, blue):
+    """Return the channels of a pixel of the sphere of shading whose floats
+    overflowed: inf for each channel that is 255 at every point of the
+    sphere (decide.saturates); raise Careful where another is not finite
+    (inf, or inf * 0), since its sign or its size is then unknown."""
+    saturated = plan.bounds_of[id(shading)].saturated
+    made = []
+    for value, full in zip((red, green, blue), saturated):
+        if full:
+            value = inf
+        elif not isfinite(value):
+            raise Careful
+        made.append(value)
+    return made
 
 
 def _specular_highlight(nx, ny, nz, ux, uy, uz, l_dot_n, vx, vy, vz,
                         exponent):
     """Return cast.specular_highlight for the normal n, L_dir u, their dot
     product, the vector v from the eye to p_e (normalized here, as
-    V_dir) and exponent = 1/roughness. (Called only for lit points with a
-    highlight, this costs under 1% as a function.)"""
+    V_dir) and exponent = 1/roughness; -1.0 where R . V_dir lies within
+    decide.MARGIN of 0. (Called only for lit points with a highlight, this
+    costs under 1% as a function.)"""
     twice = 2.0 * l_dot_n
     square = vx * vx + vy * vy + vz * vz
     if SMALLEST_SAFE_SQUARE <= square < inf:
@@ -529,53 +754,11 @@ def _specular_highlight(nx, ny, nz, ux, uy, uz, l_dot_n, vx, vy, vz,
         vx, vy, vz = _unit(vx, vy, vz)
     intensity = ((ux - nx * twice) * vx + (uy - ny * twice) * vy
                  + (uz - nz * twice) * vz)
-    if not intensity > 0.0:
-        return 0.0
+    if not intensity > decide.MARGIN:
+        return 0.0 if intensity < -decide.MARGIN else -1.0
     if intensity >= 1.0:  # rounding past 1 must not overflow a huge power
         return 1.0
     return intensity ** exponent
-
-
-def _blocked_in_full(in_full, own, pex, pey, pez, ux, uy, uz, light,
-                     light_distance):
-    """Return True when one of the spheres of in_full ((data.Sphere, Shadow)
-    pairs), other than the one whose Shadow is own, blocks the light for
-    p_e along L_dir = u, as cast.in_shadow finds it: cast.blocks itself."""
-    p_e, l_dir, light_point = Point(pex, pey, pez), Vector(ux, uy, uz), Point(*light)
-    return any(blocks(sphere, p_e, l_dir, light_point, light_distance)
-               for sphere, shadow in in_full if shadow is not own)
-
-
-def _cast_ray_rows(plan, start, stop, first, last, encoding):
-    """fast_rows where every pixel is cast_ray's (ScenePlan says when)."""
-    ex, ey, ez = plan.eye
-    out = []
-    for j in range(start, stop):
-        if first == 0 and encoding.row_start is not None:
-            out.append(encoding.row_start)
-        dy, dz = plan.ys[j] - ey, plan.plane_z - ez
-        for x in plan.xs.span(first, last):
-            out.append(_encoded(encoding, *_cast_ray_pixel(plan, x - ex, dy, dz)))
-    return encoding.join(out)
-
-
-def _encoded(encoding, red, green, blue):
-    """Return the pixel of channels red, green, blue in encoding, each
-    channel as image.channel_byte makes it."""
-    tokens = encoding.tokens
-    return encoding.join([tokens[channel_byte(red)], tokens[channel_byte(green)],
-                          tokens[channel_byte(blue)]])
-
-
-def _cast_ray_pixel(plan, dx, dy, dz):
-    """Return what cast_ray gives as (r, g, b) for the primary ray with
-    direction (dx, dy, dz)."""
-    if plan.teaching is None:  # made once, for every pixel that needs it
-        plan.teaching = teaching(plan.scene)
-    eye_point, sphere_list, color, light = plan.teaching
-    seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color,
-                    light, eye_point)
-    return seen.r, seen.g, seen.b
 
 
 def _distance(x, y, z):
@@ -590,6 +773,153 @@ def _unit(x, y, z):
     """Return vector_math.normalize_vector of (x, y, z) as a tuple."""
     unit = normalize_vector(Vector(x, y, z))
     return unit.x, unit.y, unit.z
+
+
+# ---------------------------------------------------------------- what floats cannot settle
+
+def _exact_pixel(plan, column, row, candidates):
+    """Return the three integers of pixel (column, row), every decision
+    exact (decide.pixel), from the spheres of candidates (every sphere for
+    CAREFUL or None) and, for its shadow ray, those the light buffer names;
+    where a channel is not settled at any precision decide.py affords, the
+    float answer, said once (see unsettled)."""
+    index_of = plan.index_of
+    if candidates:
+        primary = [index_of[id(item)] for item in candidates]
+    else:
+        primary = [index_of[id(item)] for item in plan.primary]
+    channels, settled = decide.pixel(plan.exact, column, row, primary,
+                                     lambda point: _blockers(plan, point))
+    if not settled:
+        floats = _float_channels(plan, column, row)
+        channels = tuple(f if c is None else c for c, f in zip(channels, floats))
+        unsettled(plan, column, row)
+    return channels
+
+
+def _blockers(plan, point):
+    """Return the indices of the spheres that may block the light for the
+    float point (near p_e)."""
+    groups = plan.light_buffer.candidates(*point) if plan.light_buffer else None
+    if groups is None:
+        groups = (plan.shadow,)
+    return {plan.index_of[id(shadow)] for group in groups for shadow in group}
+
+
+def _float_channels(plan, column, row):
+    """Return the integers cast_ray gives pixel (column, row)."""
+    if plan.teaching is None:  # made once, for every pixel that needs it
+        plan.teaching = teaching(plan.scene)
+    eye_point, sphere_list, color, light = plan.teaching
+    dx = plan.xs[column] - plan.eye[0]
+    dy = plan.ys[row] - plan.eye[1]
+    dz = plan.plane_z - plan.eye[2]
+    seen = cast_ray(Ray(eye_point, Vector(dx, dy, dz)), sphere_list, color, light,
+                    eye_point)
+    return tuple(channel_integer(value) for value in (seen.r, seen.g, seen.b))
+
+
+def unsettled(plan, column, row):
+    """Say, once a plan, that a channel of pixel (column, row) lies closer
+    to an integer than exactly.MOST_DIGITS digits tell, and keeps the float
+    answer (plan.warn, if the program gave one)."""
+    if not getattr(plan, 'warned', False) and getattr(plan, 'warn', None):
+        from .exactly import MOST_DIGITS
+        plan.warned = True
+        plan.warn('pixel (%d, %d): a channel lies within 10**-%d of an integer, closer than '
+                  'the exact arithmetic settles; the float answer is used'
+                  % (column, row, MOST_DIGITS))
+
+
+def _settled(plan, text, start, first, dxs, pixels, encoding):
+    """Return text with each pixel that has a channel marked in it (a value
+    within half a slot of an integer) settled: the pixel cast again for
+    its values, which stand where they are further from the integer than
+    the pixel's channels may err (decide.pixel_channel_error), else the
+    pixel made exactly."""
+    width = len(dxs)
+    if encoding.row_start is None:
+        text, spans = _p3_spans(text, encoding.mark)
+    else:
+        text, spans = _byte_spans(text, encoding.mark, first == 0, width)
+    pieces, done = [], 0
+    for pixel in sorted(spans):
+        j, i = start + pixel // width, first + pixel % width
+        candidates = pixels[j - start][i - first]
+        dx = dxs[i - first]
+        found = _cast(plan, [(j, [(dx, dx * dx, candidates)])], CAPTURE, None, first, dxs)
+        channels = None
+        if len(found) == 4:
+            hit, discriminant, light_distance, highlight, vx, vy, vz = found[0]
+            error = decide.pixel_channel_error(
+                plan.bounds, plan.bounds_of[id(hit)], discriminant, light_distance,
+                sqrt(vx * vx + vy * vy + vz * vz), highlight)
+            channels = [_near_channel(value, error) for value in found[1:]]
+        if channels is None or None in channels:
+            channels = _exact_pixel(plan, i, j, candidates)
+        low, high = spans[pixel]
+        pieces += [text[done:low]] + [encoding.base[channel] for channel in channels]
+        done = high
+    pieces.append(text[done:])
+    return ''.join(pieces)
+
+
+def _p3_spans(text, marker):
+    """Return (text, {pixel: (start, end)}) for P3 text whose channels
+    marked with marker belong to pixels that span start..end (marks and
+    all)."""
+    spans, channel, scanned = {}, -1, 0
+    mark = text.find(marker)
+    while mark != -1:
+        channel += text.count('\n', scanned, mark)  # the channel the mark follows
+        scanned = mark
+        pixel = channel // 3
+        if pixel not in spans:
+            low = mark
+            for _ in range(channel - 3 * pixel + 1):  # back to the pixel's start
+                low = text.rfind('\n', 0, low - 1) + 1 if low > 0 else 0
+                if text.startswith(marker, low):
+                    low += 1
+            high = mark + 1
+            for _ in range(3 * pixel + 2 - channel):  # on to its end
+                high = text.find('\n', high) + 1
+                if text.startswith(marker, high):
+                    high += 1
+            spans[pixel] = (low, high)
+        mark = text.find(marker, mark + 1)
+    return text, spans
+
+
+def _byte_spans(text, marker, starts, width):
+    """Return (text without marks, {pixel: (start, end)}) for PNG data of
+    one character a channel (and one before each row, where starts), some
+    of them marked with marker."""
+    spans, marks = {}, 0
+    row = 3 * width + (1 if starts else 0)
+    mark = text.find(marker)
+    while mark != -1:
+        at = mark - 1 - marks  # the marked character, in the text without marks
+        marks += 1
+        line, column = divmod(at, row)
+        channel = line * 3 * width + column - (1 if starts else 0)
+        pixel = channel // 3
+        low = line * row + (1 if starts else 0) + 3 * (pixel - line * width)
+        spans[pixel] = (low, low + 3)
+        mark = text.find(marker, mark + 1)
+    return text.replace(marker, ''), spans
+
+
+def _near_channel(value, error):
+    """Return the integer of a channel cast as a value in slots (see
+    SCALE, NUDGE) when it lies further than error (in integers) from an
+    integer, else None."""
+    if value is None:  # below every slot
+        return 0
+    exact = (value - 0.5) / SLOTS  # the channel times 255
+    nearest = round(exact)
+    if nearest > 0 and not abs(exact - nearest) > error:  # (about 0: 0 either way)
+        return None
+    return 255 if exact >= 255 else 0 if exact <= 0 else int(exact)
 
 
 # ---------------------------------------------------------------- processes
@@ -610,6 +940,7 @@ def cast_chunks(plan, encoding, jobs=None):
     room = processes.memory_available()
     if room is not None:
         jobs = min(jobs, 1 + room // max(1, plan_bytes(len(plan.primary))))
+    encoding.tokens  # the table made once, before the workers start
     blocks = processes.in_order(
         chunks, lambda chunk: fast_rows(plan, *chunk, encoding=encoding), jobs)
     try:
@@ -629,6 +960,11 @@ def _chunks(width, height):
                 for start in range(0, height, rows)]
     return [(row, row + 1, first, min(first + _CHUNK_PIXELS, width))
             for row in range(height) for first in range(0, width, _CHUNK_PIXELS)]
+
+
+def pixel_channels(plan, column, row):
+    """Return the three integers the image holds at (column, row)."""
+    return tuple(int(word) for word in fast_rows(plan, row, row + 1, column, column + 1).split())
 
 
 def image_text(plan, jobs=None):

@@ -10,7 +10,7 @@ the start is dropped; bytes that are not ASCII leave their line malformed.
 - load_scene(filename, warn) reads a file into a SphereArray: the eleven
   numbers of every sphere in one flat array of doubles, and the decimal
   words of the lines whose doubles may say less than their text (see
-  keeps_text), for exact.py;
+  keeps_text), for decide.py;
 - Scene is what both renderers take: the view, the eye, the spheres, the
   ambient colour and the light, as plain numbers;
 - teaching(scene) makes the data objects cast_ray takes, sphere_of and
@@ -37,8 +37,13 @@ from . import processes
 # height) on the plane z = plane_z (0 unless exact.py moved the scene to
 # its eye), the eye (x, y, z), spheres (a SphereArray or a list of
 # data.Sphere), the ambient colour (r, g, b) and the light (x, y, z, r,
-# g, b).
-Scene = namedtuple('Scene', 'view plane_z eye spheres ambient light')
+# g, b); exact, the scene's text where the doubles were rebuilt from it
+# (exactly.ExactScene; None: the doubles are those read); texts, the
+# decimal words of the view, eye, light and ambient colour as read
+# (commandline.Settings.texts) when the doubles are those read from them
+# (None: rebuilt, or not read from text).
+Scene = namedtuple('Scene', 'view plane_z eye spheres ambient light exact texts',
+                   defaults=(None, None))
 
 # The eleven numbers of a sphere line, in order.
 FIELDS = 11
@@ -47,18 +52,15 @@ FIELDS = 11
 # reported as malformed without being held in memory whole.
 MAX_LINE = 1 << 16
 
-# A sphere line keeps its text where a number is at least this large (its
-# double's step is over 2**-33) or subnormal.
-TEXT_ABOVE = 2.0 ** 20
-
 # A sphere line is moderate when its numbers are all under TEXT_ABOVE in
-# size and it has no exponent and at most MODERATE_LENGTH characters: then
-# no number is a nonzero under 2**-200 (which takes a word of 62
-# characters, such as '.', 60 zeros and a 6, beside ten words of one
-# character and ten spaces), so the line keeps no text, no colour factor
-# of it is beyond exact.COLOUR_SPAN, and its coordinates are far only
-# against a radius under TEXT_ABOVE / exact.FAR. sphere_numbers tells, as
-# it reads.
+# size, it has no exponent and no word of more than 15 digits, and at most
+# MODERATE_LENGTH characters: then no number is a nonzero under 2**-200
+# (which takes a word of 62 characters, such as '.', 60 zeros and a 6,
+# beside ten words of one character and ten spaces), so the line keeps no
+# text, no colour factor of it is beyond exact.COLOUR_SPAN, and its
+# coordinates are far only against a radius under TEXT_ABOVE / exact.FAR.
+# sphere_numbers tells, as it reads.
+TEXT_ABOVE = 2.0 ** 20
 MODERATE_LENGTH = 80
 
 
@@ -77,7 +79,7 @@ def read_spheres(lines, warn):
     """Return the spheres of the scene lines, in order, as a SphereArray,
     calling warn with a message for each line that is not a sphere (lines
     count from 1)."""
-    spheres, count = SphereArray(), 0
+    spheres, count, beyond_said = SphereArray(), 0, False
     for number, line in enumerate(lines, 1):
         numbers = None if line is None else sphere_numbers(line)
         if numbers is None:
@@ -87,6 +89,9 @@ def read_spheres(lines, warn):
             spheres.extend(numbers, None, True)
         else:
             spheres.extend(numbers, numbers.words)
+            if numbers.beyond is not None and not beyond_said:
+                warn('line %d: %s' % (number, beyond_reach(numbers.beyond, float(numbers.beyond))))
+                beyond_said = True
         count += 1
         if count % _ROOM_EVERY == 0:
             check_room(count, more=True)  # not read on for ever
@@ -112,19 +117,23 @@ def sphere_numbers(line):
         numbers = [float(word) for word in words]
     except ValueError:  # such as "1e", "+-1" or "."
         return None
-    # A moderate line: every number finite and under TEXT_ABOVE in size
-    # (the hypotenuse is at least the largest size, inf for an inf), no
-    # exponent, not long.
-    if math.hypot(*numbers) < TEXT_ABOVE and not ('e' in line or 'E' in line
-                                                  or len(line) > MODERATE_LENGTH):
+    # No exponent and no word of 16 characters: every word is the shortest
+    # text of its double (see keeps_text).
+    short = not ('e' in line or 'E' in line) and max(map(len, words)) < 16
+    # A moderate line: short, every number finite and under TEXT_ABOVE in
+    # size (the hypotenuse is at least the largest size, inf for an inf),
+    # not long.
+    if short and math.hypot(*numbers) < TEXT_ABOVE and len(line) <= MODERATE_LENGTH:
         return numbers
     # Finite (1e400 overflows to inf; the characters allow no nan), and,
-    # for exact.py, beyond what its doubles hold or not.
-    largest, least = max(numbers), min(numbers)
-    if not (largest < math.inf and least > -math.inf):
+    # for decide.py, more than its doubles say or not.
+    if not (max(numbers) < math.inf and min(numbers) > -math.inf):
         return None
-    return _NotModerate(numbers, words if keeps_text(largest, least, numbers, line)
-                        else None)
+    if short or not keeps_text(words, numbers):
+        return _NotModerate(numbers, None)
+    kept = [word if within_reach(word) else None for word in words]
+    beyond = next((word for word, text in zip(words, kept) if text is None), None)
+    return _NotModerate(numbers, kept, beyond)
 
 
 def sphere_from_line(line):
@@ -134,26 +143,102 @@ def sphere_from_line(line):
     return None if numbers is None else sphere_of(numbers)
 
 
-def keeps_text(largest, least, numbers, line):
-    """Return True when the decimal text of a sphere line (line, read as
-    the floats numbers, of which largest and least) may say more than its
-    doubles, and must be kept: a number of TEXT_ABOVE or more in size, or a
-    subnormal (whose text needs an exponent, or some 300 zeros)."""
-    if largest >= TEXT_ABOVE or least <= -TEXT_ABOVE:
-        return True
-    if 'e' in line or 'E' in line or len(line) > 300:
-        return any(0.0 < abs(n) < sys.float_info.min for n in numbers)
+def keeps_text(words, numbers):
+    """Return True when the decimal words of a sphere line (read as the
+    floats numbers) say more than their doubles, and must be kept: a word
+    of more than 15 significant digits, or of a number too small for a
+    normal double (a subnormal, or one that underflows to 0). Every other
+    word is, as a number, the shortest text of its double (repr), which a
+    double of 15 digits or fewer always reads back as: exactly.ExactScene
+    takes that text."""
+    for word, number in zip(words, numbers):
+        digits = significant_digits(word)
+        if digits > 15 or (digits and abs(number) < sys.float_info.min):
+            return True
     return False
+
+
+def significant_digits(word):
+    """Return how many significant digits a number's word has (0 for a
+    zero): those of its mantissa, from the first nonzero to the last."""
+    mantissa = word.lstrip('+-').lower().split('e')[0].replace('.', '')
+    return len(mantissa.strip('0'))
+
 
 
 class _NotModerate(list):
     """The numbers of a scene line that is not moderate (see
     MODERATE_LENGTH), and .words: its decimal words where they say more
-    than its doubles (keeps_text), else None."""
+    than its doubles (keeps_text), else None (a word None where it is
+    beyond reach: .beyond, the first such)."""
 
-    def __init__(self, numbers, words):
+    def __init__(self, numbers, words, beyond=None):
         super().__init__(numbers)
-        self.words = words
+        self.words, self.beyond = words, beyond
+
+
+# ---------------------------------------------------------------- the text
+#
+# The exact decisions take a number's decimal word for its value while the
+# word's exponent lies within EXPONENTS either way (1e-9999 to 1e9999,
+# thirty times the range of doubles): beyond it, a word such as
+# 1e-999999999 (whose double is 0.0) would ask for more digits than any
+# decision can afford, and is taken as its double instead, with a word on
+# standard error.
+
+EXPONENTS = 9999
+
+
+def within_reach(word):
+    """Return True when the decimal word is zero or its exponent (that of
+    its first significant digit) is within EXPONENTS either way."""
+    mantissa, _, exponent = word.lower().lstrip('+-').partition('e')
+    whole, _, fraction = mantissa.partition('.')
+    digits = whole + fraction
+    first = len(digits) - len(digits.lstrip('0'))
+    if first == len(digits):
+        return True  # zero, at any exponent
+    if len(exponent.lstrip('+-')) > 6:
+        return False
+    return abs(int(exponent or '0') + len(whole) - 1 - first) <= EXPONENTS
+
+
+def beyond_reach(word, value):
+    """Return what the program says of a number word beyond reach."""
+    return ('%s is beyond the exact range (exponents to %d either way): it and any '
+            'number like it are taken as their doubles (%r)' % (word, EXPONENTS, value))
+
+
+def reachable(texts, warn):
+    """Return the command line's decimal words (commandline.Settings.texts)
+    with each word beyond reach taken as its double (None), calling warn
+    once when there is one."""
+    kept, said = {}, False
+    for name, words in texts.items():
+        beyond = [word is not None and commandline.parse_number(word) is not None
+                  and not within_reach(word) for word in words]
+        kept[name] = [None if far else word for word, far in zip(words, beyond)]
+        if any(beyond) and not said:
+            word = words[beyond.index(True)]
+            warn('-%s: %s' % (name, beyond_reach(word, float(word))))
+            said = True
+    return kept
+
+
+def decimal_parts(value, word):
+    """Return (digits, power): the decimal word (None: repr(value)), a
+    number within reach, is digits * 10**power exactly."""
+    word = (word or repr(value)).lower().lstrip('+')
+    negative = word.startswith('-')
+    mantissa, _, exponent = word.lstrip('-').partition('e')
+    whole, _, fraction = mantissa.partition('.')
+    text = (whole + fraction).lstrip('0') or '0'
+    if len(text) < 4000:
+        digits = int(text)
+    else:  # past the length int() reads from text in Python 3.11 and later
+        import decimal
+        digits = int(decimal.Decimal(text))
+    return (-digits if negative else digits), int(exponent or '0') - len(fraction)
 
 
 def scene_lines(stream):
