@@ -9,10 +9,12 @@ pixel of the view and prints the image in P3.
 cast_ray is written as the assignment's steps, each a small function of
 its own (the nearest hit, p_e, the ambient, diffuse and specular terms, the
 shadow test), so that what explains a pixel step by step can call the very
-same functions. This is the readable path, one Point and Vector at a time;
-the program renders through a faster path that does these float
-operations in this order on plain floats, so that both give the same
-bytes.
+same functions. This is the readable path, one Point and Vector at a time,
+in floats; the program renders through a faster path that does these
+float operations in this order on plain floats, so that both give the
+same bytes, and that decides exactly from the scene's text where floats
+cannot tell (a ray that grazes a sphere to within its rounding, a channel
+within its rounding of an integer).
 
 Key: N is the unit normal at the hit, p_e the hit moved 0.01 along N,
 L_dir the unit vector from p_e to the light, V_dir the unit vector from the
@@ -22,11 +24,9 @@ written (channel_integer).
 
 import sys
 
-from collisions import (find_intersection_points, on_surface,
-                        sphere_intersection_point, sphere_normal_at_point,
-                        way_enters)
+from collisions import (find_intersection_points, sphere_intersection_point,
+                        sphere_normal_at_point)
 from data import Color, Point, Ray
-from utility import like, product
 from vector_math import (difference_vector, dot_vector, length_vector,
                          normalize_vector, scale_vector, translate_point,
                          vector_from_to)
@@ -89,17 +89,16 @@ def nearest_intersection(intersections, origin):
 
 def off_surface(hit_point, normal):
     """Return p_e: hit_point moved SURFACE_OFFSET along the unit normal."""
-    return translate_point(hit_point,
-                           scale_vector(normal, like(SURFACE_OFFSET, normal.x)))
+    return translate_point(hit_point, scale_vector(normal, SURFACE_OFFSET))
 
 
 def ambient_term(sphere, color):
     """Return the ambient light the sphere reflects: its colour times its
     finish's ambient fraction times the ambient light color, by channel."""
     finish = sphere.finish
-    return Color(product(sphere.color.r, finish.ambient, color.r),
-                 product(sphere.color.g, finish.ambient, color.g),
-                 product(sphere.color.b, finish.ambient, color.b))
+    return Color(sphere.color.r * finish.ambient * color.r,
+                 sphere.color.g * finish.ambient * color.g,
+                 sphere.color.b * finish.ambient * color.b)
 
 
 def light_direction(p_e, light):
@@ -111,17 +110,17 @@ def diffuse_term(l_dot_n, light, sphere):
     """Return the light's diffuse contribution: L_dot_N times the light's
     colour times the sphere's colour times the finish's diffuse fraction."""
     finish = sphere.finish
-    return Color(product(l_dot_n, light.color.r, sphere.color.r, finish.diffuse),
-                 product(l_dot_n, light.color.g, sphere.color.g, finish.diffuse),
-                 product(l_dot_n, light.color.b, sphere.color.b, finish.diffuse))
+    return Color(l_dot_n * light.color.r * sphere.color.r * finish.diffuse,
+                 l_dot_n * light.color.g * sphere.color.g * finish.diffuse,
+                 l_dot_n * light.color.b * sphere.color.b * finish.diffuse)
 
 
 def specular_term(light, finish, highlight):
     """Return the highlight's contribution: the light's colour times the
     finish's specular fraction times highlight (specular_highlight's)."""
-    return Color(product(light.color.r, finish.specular, highlight),
-                 product(light.color.g, finish.specular, highlight),
-                 product(light.color.b, finish.specular, highlight))
+    return Color(light.color.r * finish.specular * highlight,
+                 light.color.g * finish.specular * highlight,
+                 light.color.b * finish.specular * highlight)
 
 
 def add_colors(color1, color2):
@@ -157,13 +156,7 @@ def light_distance(p_e, light_point):
 
 def blocks(sphere, p_e, l_dir, light_point, light_distance):
     """Return True when the ray from p_e along l_dir meets sphere closer than
-    the light, light_distance away (the assignment's test is strict).
-
-    Where the light lies exactly on the sphere's surface, meeting it at the
-    light is a tie, decided exactly instead of by rounding: no shadow. The
-    sphere then blocks only where the way to the light enters it first."""
-    if on_surface(light_point, sphere):
-        return way_enters(p_e, light_point, sphere)
+    the light, light_distance away (the assignment's test is strict)."""
     point = sphere_intersection_point(Ray(p_e, l_dir), sphere)
     return (point is not None
             and length_vector(vector_from_to(p_e, point)) < light_distance)
@@ -207,7 +200,7 @@ def pixel_point(min_x, max_x, min_y, max_y, width, height, column, row):
 def view_point(x, y, plane_z=0.0):
     """Return the Point (x, y) of the view rectangle, which lies on the
     plane z = plane_z."""
-    return Point(x, y, like(plane_z, x))
+    return Point(x, y, plane_z)
 
 
 def eye_ray(eye_point, on_view):

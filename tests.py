@@ -14,8 +14,6 @@ worked out by hand, with fractions or decimals, or are the course's own
 reference images in samples/, never taken from the code under test.
 """
 
-import decimal
-from fractions import Fraction
 import importlib
 import io
 import math
@@ -26,7 +24,6 @@ import unittest
 import cast
 import collisions
 import commandline
-import utility
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from engine.tests.support import (VectorAssertions, plain_sphere, read_bytes,
                                   sample)
@@ -37,7 +34,8 @@ from vector_math import (difference_point, difference_vector, dot_vector,
 
 # The packages' test modules, loaded after this file's own tests.
 PACKAGE_TESTS = ('engine.tests.test_image', 'engine.tests.test_render',
-                 'engine.tests.test_exact', 'engine.tests.test_explain',
+                 'engine.tests.test_exact', 'engine.tests.test_decide',
+                 'engine.tests.test_explain',
                  'engine.tests.test_program', 'engine.tests.test_faults',
                  'classroom.tests.test_contract', 'classroom.tests.test_grade')
 
@@ -61,31 +59,6 @@ class TestUtility(unittest.TestCase):
     def test_epsilon_equal_custom_epsilon(self):
         self.assertTrue(epsilon_equal(1.0, 1.4, 0.5))
         self.assertFalse(epsilon_equal(1.0, 1.6, 0.5))
-
-    def test_product(self):
-        # Each row: factors and their product.
-        rows = [((2.0, 3.0, 4.0), 24.0),
-                ((0.1, 3.0), 0.30000000000000004),   # as plain * rounds
-                ((1e308, 10.0), math.inf),           # overflow stays inf
-                ((1e308, 1e308, 0.0), 0.0),          # inf * 0: exactly 0
-                ((0.0, 1e308, 1e308), 0.0),
-                ((-1e308, 1e308, 0.0), 0.0)]
-        for factors, expected in rows:
-            with self.subTest(factors=factors):
-                self.assertEqual(utility.product(*factors), expected)
-        self.assertTrue(math.isnan(utility.product(math.nan, 0.0)))
-
-    def test_square_root_keeps_the_kind(self):
-        self.assertEqual(utility.square_root(2.25), 1.5)
-        with decimal.localcontext() as context:
-            context.prec = 50
-            root = utility.square_root(decimal.Decimal(2))
-        self.assertIsInstance(root, decimal.Decimal)
-        self.assertEqual(str(root), '1.4142135623730950488016887242096980785696718753769')
-
-    def test_like(self):
-        self.assertEqual(utility.like(0.01, 3.0), 0.01)
-        self.assertEqual(utility.like(0.01, decimal.Decimal(3)), decimal.Decimal('0.01'))
 
 
 class TestData(unittest.TestCase):
@@ -324,19 +297,6 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
                 self.assertAlmostEqual(point.z, -1.0,
                                        delta=4 * distance * sys.float_info.epsilon)
 
-    def test_intersection_in_decimals_is_exact(self):
-        # The same functions on decimal.Decimal: from (1, 2, -5) along
-        # <0, 0, 1/4> to a sphere at (1, 2, 3) of radius 0.5, the point
-        # (1, 2, 2.5), exactly.
-        number = decimal.Decimal
-        ray = Ray(Point(number(1), number(2), number(-5)),
-                  Vector(number(0), number(0), number('0.25')))
-        sphere = Sphere(Point(number(1), number(2), number(3)), number('0.5'),
-                        Color(1, 1, 1), Finish(0, 0, 0, 1))
-        point = collisions.sphere_intersection_point(ray, sphere)
-        self.assertEqual((point.x, point.y, point.z), (1, 2, number('2.5')))
-        self.assertIsInstance(point.z, number)
-
     def test_sphere_intersection_t(self):
         # The parameter itself: from (0, 0, -5) along <0, 0, 2> the unit
         # sphere is met at z = -1, t = 2; from inside at t = 0.5 (z = +1).
@@ -374,73 +334,29 @@ class TestCollisions(unittest.TestCase, VectorAssertions):
     def test_intersection_at_any_scale(self):
         # The unit sphere at the origin from (0, 0, -5) along <0, 0, 1>: t = 4.
         # Scaled by a power of two, every number is the same but for its
-        # exponent, and so is t (4 exactly) even where r**2 underflows (2**-600)
-        # or a * discriminant overflows (2**300); scaled by 1e-300 or 1e300,
-        # t is 4 to within the rounding of the scaled numbers.
-        for scale, delta in ((2.0 ** -600, 0.0), (2.0 ** 300, 0.0), (2.0 ** 1000, 0.0),
-                             (1e-300, 1e-14), (1e300, 1e-14), (1e-160, 1e-14)):
-            with self.subTest(scale=scale):
+        # exponent, and so is t: 4 exactly, as long as a * discriminant (the
+        # fourth power of the scale) stays a normal float.
+        for power in (-250, -100, -1, 0, 1, 100, 250):
+            with self.subTest(power=power):
+                scale = 2.0 ** power
                 ray = Ray(Point(0.0, 0.0, -5.0 * scale), Vector(0.0, 0.0, scale))
                 sphere = plain_sphere(0.0, 0.0, 0.0, scale)
-                self.assertAlmostEqual(collisions.sphere_intersection_t(ray, sphere), 4.0,
-                                       delta=delta)
-        # A direction far longer than the distances: t shrinks to match.
-        ray = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 0.0, 2.0 ** 900))
+                self.assertEqual(collisions.sphere_intersection_t(ray, sphere), 4.0)
+        # A direction longer than the distances: t shrinks to match.
+        ray = Ray(Point(0.0, 0.0, -5.0), Vector(0.0, 0.0, 2.0 ** 200))
         self.assertEqual(collisions.sphere_intersection_t(ray, plain_sphere(0.0, 0.0, 0.0, 1.0)),
-                         4.0 * 2.0 ** -900)
+                         4.0 * 2.0 ** -200)
 
-    def test_intersection_near_a_huge_surface_is_exact(self):
-        # A sphere of radius 1e15 whose top lies at y = -2, seen from 14 in
-        # front at y = 0 along <0, -2, 14> (the ray reaches y = -2 at t = 1,
-        # bending past it by a hair). f.f and r**2 are near 1e30, c = f.f -
-        # r**2 near 4e15: the plain subtraction loses 14 of c's 16 digits.
-        # Expected: the near root of a t**2 + 2 b t + c, c from fractions.
-        center_y = -(10 ** 15) - 2
-        ray = Ray(Point(0.0, 0.0, -14.0), Vector(0.0, -2.0, 14.0))
-        sphere = plain_sphere(0.0, float(center_y), 0.0, 1e15)
-        f = (Fraction(0), Fraction(-center_y), Fraction(-14))
-        d = (Fraction(0), Fraction(-2), Fraction(14))
-        a, b = sum(x * x for x in d), sum(x * y for x, y in zip(f, d))
-        c = sum(x * x for x in f) - Fraction(10 ** 15) ** 2
-        self.assertLess(b, 0)  # towards the sphere: near = c / (-b + root)
-        with decimal.localcontext() as context:
-            context.prec = 60
-            number = decimal.Decimal
-            root = (number((b * b - a * c).numerator) / (b * b - a * c).denominator).sqrt()
-            exact = (number(c.numerator) / c.denominator) / (
-                -number(b.numerator) / b.denominator + root)
-        t = collisions.sphere_intersection_t(ray, sphere)
-        self.assertAlmostEqual(t / float(exact), 1.0, places=14)
-        # The plain c is far off here, which the exact one mends.
-        plain = (0.0 ** 2 + float(-center_y) ** 2 + 14.0 ** 2) - 1e30
-        self.assertGreater(abs(plain - float(c)) / float(c), 1e-3)
-        self.assertEqual(collisions.exact_c(Vector(0.0, float(-center_y), -14.0), 1e15),
-                         float(c))
-
-    def test_on_surface(self):
-        # Exact arithmetic on the floats given: (0, 2, 0) is on the sphere of
-        # radius 2 at the origin, the next float above is not, and neither
-        # is (1.2, 1.6, 0), whose floats are not quite 1.2 and 1.6.
-        sphere = plain_sphere(0.0, 0.0, 0.0, 2.0)
-        rows = [(Point(0.0, 2.0, 0.0), True), (Point(0.0, 2.0000000000000004, 0.0), False),
-                (Point(1.2, 1.6, 0.0), False), (Point(0.0, 0.0, -2.0), True),
-                (Point(0.0, 0.0, 0.0), False)]
-        for point, expected in rows:
-            with self.subTest(point=point):
-                self.assertIs(collisions.on_surface(point, sphere), expected)
-
-    def test_way_enters(self):
-        # The light on top of the sphere of radius 2 at the origin, (0, 2, 0):
-        # from above the way only touches it there (no); from below it
-        # crosses the sphere first (yes); from inside it leaves through the
-        # light (no); from its surface it starts in it (yes).
-        sphere, light = plain_sphere(0.0, 0.0, 0.0, 2.0), Point(0.0, 2.0, 0.0)
-        rows = [(Point(0.0, 5.0, 0.0), False), (Point(0.0, -5.0, 0.0), True),
-                (Point(0.0, 1.0, 0.0), False), (Point(0.0, -2.0, 0.0), True),
-                (Point(3.0, 2.0, 0.0), False)]
-        for start, expected in rows:
-            with self.subTest(start=start):
-                self.assertIs(collisions.way_enters(start, light, sphere), expected)
+    def test_nearest_root(self):
+        # t**2 - 6t + 8 = (t - 2)(t - 4): a = 1, b = -3, c = 8, the
+        # discriminant over 4a is b*b - a*c = 1. Both roots ahead: 2; one
+        # behind (t**2 - 2t - 8 = (t + 2)(t - 4)): 4; both behind
+        # ((t + 2)(t + 4)): None.
+        self.assertEqual(collisions.nearest_root(1.0, -3.0, 8.0, 1.0), 2.0)
+        self.assertEqual(collisions.nearest_root(1.0, -1.0, -8.0, 9.0), 4.0)
+        self.assertIsNone(collisions.nearest_root(1.0, 3.0, 8.0, 1.0))
+        # a double root at 0 (b = c = 0): 0, not 0/0
+        self.assertEqual(collisions.nearest_root(1.0, 0.0, 0.0, 0.0), 0.0)
 
 
 class TestCast(unittest.TestCase, VectorAssertions):

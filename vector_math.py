@@ -6,15 +6,13 @@ the arguments are Points and Vectors of any finite components.
 They follow the assignment's formulas to the letter (the course's reference
 images depend on the exact order of the floating-point operations). The only
 additions are in length_vector and normalize_vector, which step around
-overflow and underflow for vectors far outside the range a scene uses. They
-work on decimal.Decimal components as well as on floats.
+overflow and underflow for vectors far outside the range a scene uses.
 """
 
 import math
 import sys
 
 from data import Point, Vector
-from utility import square_root
 
 # Below this squared length, or at infinity, the plain formulas lose digits
 # (subnormal squares) or overflow, so the vector is rescaled first.
@@ -36,11 +34,11 @@ def length_vector(vector):
     squared length would overflow or underflow."""
     square = dot_vector(vector, vector)
     if SMALLEST_SAFE_SQUARE <= square < math.inf:
-        return square_root(square)
+        return math.sqrt(square)
     largest, shrunk = _rescale(vector)
     if shrunk is None:
         return largest
-    return largest * square_root(dot_vector(shrunk, shrunk))
+    return largest * math.sqrt(dot_vector(shrunk, shrunk))
 
 
 def normalize_vector(vector):
@@ -48,11 +46,11 @@ def normalize_vector(vector):
     vector with no direction (zero, or not finite) comes back as zero."""
     square = dot_vector(vector, vector)
     if SMALLEST_SAFE_SQUARE <= square < math.inf:
-        return scale_vector(vector, 1 / square_root(square))
+        return scale_vector(vector, 1 / math.sqrt(square))
     largest, shrunk = _rescale(vector)
     if shrunk is None or not math.isfinite(largest):
         return Vector(0.0, 0.0, 0.0)
-    return scale_vector(shrunk, 1 / square_root(dot_vector(shrunk, shrunk)))
+    return scale_vector(shrunk, 1 / math.sqrt(dot_vector(shrunk, shrunk)))
 
 
 def difference_point(point1, point2):

@@ -37,8 +37,8 @@ BUGGY_STUDENTS = {
     'python2': [('cast.py', 'import sys\n', 'import sys\nprint "casting"\n')],
     'loops': [('data.py', '    def __eq__(self, other):\n',
                '    def __eq__(self, other):\n        while True: pass\n')],
-    'exits_at_import': [('utility.py', '\nimport math\n', '\nimport math\nimport sys\n'
-                                                          'sys.exit(3)\n')],
+    'exits_at_import': [('utility.py', '\nEPSILON = ', '\nimport sys\nsys.exit(3)\n'
+                                                        'EPSILON = ')],
     'prints_at_import': [('vector_math.py', '\nimport math\n',
                           '\nimport math\nprint("vector_math here")\n')],
     'one_argument': [('vector_math.py', 'def scale_vector(vector, scalar):',
