@@ -35,17 +35,34 @@ from decimal import Decimal
 # Beyond the span of the lengths' exponents, this many digits are kept.
 SPARE_DIGITS = 40
 
+# See _channel.
+SNAP_DIGITS = 12
+
 
 def precision(view, eye, spheres, light):
     """Return the digits that render the scene exactly: the span of the
     decimal exponents of its lengths (view, eye, light, centres and radii,
-    and the 0.01 of p_e), twice over for the squares, plus SPARE_DIGITS."""
+    and the 0.01 of p_e), twice over for the squares, the largest decimal
+    exponent of a roughness (either way), plus SPARE_DIGITS."""
     lengths = [Decimal(v) for v in list(view[:4]) + list(eye) + list(light[:3])]
     for sphere in spheres:
         lengths += [Decimal(v) for v in sphere[:4]]
     lengths.append(Decimal('0.01'))
     exponents = [v.adjusted() for v in lengths if v]
-    return 2 * (max(exponents) - min(exponents)) + SPARE_DIGITS
+    # The highlight's power: an exponent 1/roughness of 10**k multiplies
+    # the relative error of R . V_dir by 10**k, and one of 10**-k brings
+    # its power within 10**-k of 1; either needs k digits more.
+    return 2 * (max(exponents) - min(exponents)) + _power_digits(spheres) + SPARE_DIGITS
+
+
+def _power_digits(spheres, amplified=False):
+    """Return the largest decimal exponent of a roughness, either way (the
+    digits the highlight's power needs); amplified: only of those below 1
+    (the digits the power's exponent 1/roughness multiplies its error by)."""
+    exponents = [Decimal(sphere[10]).adjusted() for sphere in spheres if Decimal(sphere[10])]
+    if amplified:
+        return max((-e for e in exponents if e < 0), default=0)
+    return max(map(abs, exponents), default=0)
 
 
 def exact_image(view, eye, spheres, ambient, light, digits=None):
@@ -59,20 +76,29 @@ def exact_image(view, eye, spheres, ambient, light, digits=None):
         context.Emax, context.Emin = 10 ** 8, -10 ** 8
         context.traps[decimal.InvalidOperation] = True
         scene = _Scene(view, eye, spheres, ambient, light)
+        # the digits a value may lose: those the power's exponent amplifies
+        # its error by, and SNAP_DIGITS more
+        snap = SNAP_DIGITS + _power_digits(spheres, amplified=True)
         text = ['P3\n%d %d\n255\n' % (scene.width, scene.height)]
         for j in range(scene.height):
             y = scene.max_y - j * scene.dy
             for i in range(scene.width):
                 x = scene.min_x + i * scene.dx
                 for value in scene.color(x, y):
-                    text.append('%d\n' % _channel(value))
+                    text.append('%d\n' % _channel(value, snap))
         return ''.join(text)
 
 
-def _channel(value):
+def _channel(value, snap):
     """Return a colour value as the image's integer: value * 255 truncated,
-    capped to 0..255."""
+    capped to 0..255. A value that lies on an integer k/255 exactly (0.7 +
+    0.1 x cos 0, say) comes out of decimal square roots and powers within
+    a few units of the last digit of it, either side, more for a power of
+    a large exponent: within snap fewer digits of k it is taken as k."""
     scaled = value * 255
+    nearest = scaled.to_integral_value()
+    if abs(scaled - nearest) <= abs(nearest).scaleb(snap - decimal.getcontext().prec):
+        scaled = nearest
     if scaled >= 255:
         return 255
     if scaled <= 0:

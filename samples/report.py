@@ -150,7 +150,7 @@ def scenes(quick):
             with open(os.path.join(SAMPLES, name)) as stream:
                 lines = stream.read().splitlines()
             yield label, lines, flags, reference, paths, course_text_scene(lines, flags)
-    for group in (families.FAMILIES, families.LIMITS):
+    for group in (families.FAMILIES, families.DECISIONS):
         for label, text_scene in group.items():
             argv, lines = families.scene_arguments(text_scene)
             yield label, lines, argv, None, PATHS, text_scene

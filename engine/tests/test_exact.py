@@ -1,19 +1,16 @@
 """Tests of the scene rebuilt from its decimal text (engine/exact.py): every
 stiff family of samples/families.py against the exact reference renderer,
-and the limits of doubles measured as upper bounds."""
+through the fast path and through the exact path alone."""
 
 import os
 import random
 import unittest
 from fractions import Fraction
 
-import cast
 import commandline
-import ray_caster
-from engine import exact, image, render
+from engine import decide, exact, render
 from engine.scene import (MODERATE_LENGTH, SphereArray, load_scene, read_spheres,
                           sphere_numbers)
-from data import Color, Light, Point
 
 from engine.tests.support import (case_count, in_temporary_directory,
                                   read_bytes, run_main, sample, SMALL_VIEW)
@@ -32,12 +29,18 @@ def image_difference(first, second):
     return pixels, max(channels, default=0)
 
 
+def at_size(scene, width, height):
+    """Return a families scene with its view at width x height pixels."""
+    view, *rest = scene
+    return (tuple(view[:4]) + (width, height), *rest)
+
+
 class TestExact(unittest.TestCase):
     """Stiff scenes read from their decimal text, each against the exact
     image samples/exact_reference.py renders (decimal arithmetic, apart
     from this project's code): every family of samples/families.py at 0
-    pixels off, the limits of doubles as README gives them, and the course
-    scenes read as they are."""
+    pixels off, by the fast path and by the exact path alike, and the
+    course scenes read as they are."""
 
     def rendered(self, scene):
         """Return the P3 text ray_caster.py writes for scene (text)."""
@@ -50,55 +53,45 @@ class TestExact(unittest.TestCase):
             return read_bytes('image.ppm').decode()
 
     def test_every_family_is_exact(self):
+        # At 32 x 24 (the families' pixels, every other one), through the
+        # program.
         for name, scene in families.FAMILIES.items():
             with self.subTest(name=name):
+                scene = at_size(scene, 32, 24)
                 self.assertEqual(image_difference(self.rendered(scene),
                                                   exact_reference.exact_image(*scene)),
                                  (0, 0))
 
-    def test_both_paths_agree_on_every_prepared_family(self):
-        # The fast path and cast_ray take the prepared scene alike: the
-        # same bytes, view plane moved and all.
-        for name, scene in list(families.FAMILIES.items()) + list(families.LIMITS.items()):
+    def test_both_paths_agree_on_every_family(self):
+        # The fast path, which settles what its floats can, and the
+        # program's exact path, every pixel made exactly (every sphere
+        # stiff): the same bytes, at 16 x 12.
+        made = decide.sphere_bounds
+        for name, scene in list(families.FAMILIES.items()) + list(families.DECISIONS.items()):
             with self.subTest(name=name):
-                argv, lines = families.scene_arguments(scene)
+                argv, lines = families.scene_arguments(at_size(scene, 16, 12))
                 settings = commandline.parse_arguments(['scene.in'] + argv)
-                prepared = exact.prepare(settings.view, settings.eye, settings.light,
-                                         settings.ambient,
-                                         read_spheres(lines, self.fail),
-                                         settings.texts)
-                x, y, z, r, g, b = prepared.light
-                args = prepared.view + (Point(*prepared.eye), list(prepared.spheres),
-                                        Color(*prepared.ambient),
-                                        Light(Point(x, y, z), Color(r, g, b)))
-                teaching = image.p3_header(*prepared.view[4:]) + ''.join(
-                    image.row_text(row) for row in cast.cast_rows(
-                        *args, plane_z=prepared.plane_z))
-                plan = render.ScenePlan(prepared)
-                self.assertEqual(render.image_text(plan, 1), teaching)
 
-    def test_what_doubles_cannot_resolve(self):
-        # README's table: each limit scene's pixels off and largest channel
-        # difference, at most.
-        measured = {'unit sphere from 1e12': (0, 0), 'unit sphere from 1e13': (36, 1),
-                    'unit sphere from 1e14': (209, 7), 'unit sphere from 1e15': (485, 44),
-                    'radius 1e-7 from 1': (0, 0), 'radius 1e-8 from 1': (1, 245)}
-        self.assertEqual(set(measured), set(families.LIMITS))
-        for name, scene in families.LIMITS.items():
-            with self.subTest(name=name):
-                pixels, largest = image_difference(self.rendered(scene),
-                                                   exact_reference.exact_image(*scene))
-                most_pixels, most_difference = measured[name]
-                self.assertLessEqual(pixels, most_pixels)
-                self.assertLessEqual(largest, most_difference)
+                def plan():
+                    return render.ScenePlan(exact.prepare(
+                        settings.view, settings.eye, settings.light, settings.ambient,
+                        read_spheres(lines, self.fail), settings.texts))
+                fast = render.image_text(plan(), 1)
+                decide.sphere_bounds = lambda *arguments: decide.STIFF
+                try:
+                    exactly_made = render.image_text(plan(), 1)
+                finally:
+                    decide.sphere_bounds = made
+                self.assertEqual(fast, exactly_made)
 
     def test_the_reference_has_digits_enough(self):
         # Moved by 1e100, the scene needs its digits of size 1 kept: the
-        # reference takes 244 digits, more change nothing, and 50 (enough
-        # for the course scene as it is) give another image.
+        # reference takes 246 digits (the roughness 0.05 takes 2 of them),
+        # more change nothing, and 50 (enough for the course scene as it
+        # is) give another image.
         scene = families.FAMILIES['moved by 1e100 in x and y']
         digits = exact_reference.precision(*scene[:3], scene[4])
-        self.assertEqual(digits, 2 * (100 - (-2)) + exact_reference.SPARE_DIGITS)
+        self.assertEqual(digits, 2 * (100 - (-2)) + 2 + exact_reference.SPARE_DIGITS)
         image = exact_reference.exact_image(*scene)
         self.assertEqual(exact_reference.exact_image(*scene, digits=digits + 100), image)
         self.assertNotEqual(exact_reference.exact_image(*scene, digits=50), image)

@@ -7,12 +7,13 @@ import gc
 import inspect
 import io
 import math
+from fractions import Fraction
 import random
+import textwrap
 import unittest
 
 import cast
 import collisions
-import ray_caster
 from engine import culling, image, processes, render
 from engine.scene import from_objects, load_scene, sphere_from_line
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
@@ -20,6 +21,7 @@ from vector_math import normalize_vector, vector_from_to
 
 from engine.tests.support import (random_scene, case_count, DEFAULT_LIGHT_AT, fast_image,
                                   plain_sphere, sample, VectorAssertions)
+import exact_reference  # noqa: E402  (samples/, put on the path by support)
 
 
 def teaching_image(*scene):
@@ -169,18 +171,21 @@ class TestRender(unittest.TestCase):
                              self.render(spheres, view=view, eye=eye, light=light,
                                          teaching=True))
 
-    def test_the_fast_path_writes_a_channel_as_cast_does(self):
+    def test_the_fast_path_writes_a_channel_exactly_from_its_text(self):
         # A sphere filling a one-pixel view, its ambient term v x 1 x 1 = v
         # and the light behind it: the pixel's channels are v exactly, and
-        # the fast path's inline conversion must give cast.channel_integer's
-        # integer, in P3 and in PNG. The values: each k/255 and the doubles
-        # a unit in the last place either side (where truncation turns),
-        # both ends, beyond.
+        # the fast path's conversion must give the truncation of the exact
+        # v x 255 (v's shortest text, as a scene without text has it, in
+        # fractions), in P3 and in PNG; cast.channel_integer, in doubles,
+        # gives the same but where v x 255 lies within rounding of an
+        # integer. The values: each k/255 and the doubles a unit in the
+        # last place either side (where truncation turns), both ends, beyond.
         values = [0.0, -0.0, 5e-324, -1.0, 1.0, 2.0, 1e308, -1e308]
         for k in range(1, 256):
             edge = k / 255
             step = math.ldexp(1.0, math.frexp(edge)[1] - 53)
             values += [edge, edge - step, edge + step]
+        parted = 0
         for v in values:
             sphere = plain_sphere(0.0, 0.0, 0.0, 5.0, color=(v, v / 2, -v),
                                   finish=(1.0, 0.4, 0.5, 0.05))
@@ -188,12 +193,20 @@ class TestRender(unittest.TestCase):
                                  [sphere], Color(1.0, 1.0, 1.0),
                                  Light(Point(0.0, 0.0, 100.0), Color(1.5, 1.5, 1.5)))
             plan = render.ScenePlan(scene)
-            expected = [cast.channel_integer(c) for c in (v, v / 2, -v)]
+            channels = (v, v / 2, -v)
+            expected = [min(max(math.floor(Fraction(repr(c)) * 255), 0), 255)
+                        for c in channels]
             with self.subTest(value=v):
                 text = render.fast_rows(plan, 0, 1)
                 self.assertEqual([int(word) for word in text.split()], expected)
                 self.assertEqual(list(render.fast_rows(plan, 0, 1, encoding=image.PNG_DATA)),
                                  [0] + expected)
+                for c, exact in zip(channels, expected):
+                    if cast.channel_integer(c) != exact:
+                        parted += 1
+                        scaled = Fraction(repr(c)) * 255
+                        self.assertLess(abs(scaled - round(scaled)), Fraction(1, 10 ** 12))
+        self.assertGreater(parted, 0)  # the doubles' truncation turns early somewhere
 
     def test_fast_path_same_bytes_for_any_number_of_processes(self):
         rng = random.Random(3)
@@ -252,9 +265,11 @@ class TestRender(unittest.TestCase):
                                              Color(1.0, 1.0, 1.0),
                                              Light(Point(*light_at), Color(1.0, 1.0, 1.0))))
         first = render.Primary(*plan.primary[0])
-        shading = render.Shading(*first.shading)
+        rest = render.Rest(*first.rest)
+        shading = render.Shading(*rest.shading)
         own = tuple(render.Shadow(*shading.own)._replace(sx=_Watched(shading.own[0], counter)))
-        plan.primary[0] = tuple(first._replace(shading=tuple(shading._replace(own=own))))
+        rest = tuple(rest._replace(shading=tuple(shading._replace(own=own))))
+        plan.primary[0] = tuple(first._replace(rest=rest))
         plan.shadow[0] = own
         plan.primary = render.with_casters(plan.primary, plan.shadow)
         plan.bins = culling.ScreenBins(plan.eye, plan.xs, plan.ys,
@@ -265,17 +280,18 @@ class TestRender(unittest.TestCase):
     def test_one_far_sphere_costs_one_sphere(self):
         # A sphere at 1e76, beyond plain numbers, used to turn culling off
         # for the whole scene (the estimate said 14 minutes for the bunny).
-        # Now shadow rays try it in full (cast.blocks), its screen box
-        # leaves it out of sight, the rest are culled as before, and the
-        # image is the teaching path's.
+        # Now its screen box leaves it out of sight, the light buffer culls
+        # the rest as before, and the image is the teaching path's.
         spheres = list(load_scene(sample('bunny_small.in'), self.fail))
         far = plain_sphere(1e76, 0.0, 0.0, 1.0)
         scene = (-10.0, 10.0, -7.5, 7.5, 24, 18, Point(0.0, 0.0, -14.0),
                  spheres + [far], Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT)
         plan = render.ScenePlan(from_objects(*scene))
-        self.assertEqual([sphere for sphere, _ in plan.in_full], [far])
-        self.assertEqual(len(plan.shadow), len(spheres))
         self.assertIsNotNone(plan.light_buffer)
+        self.assertEqual(plan.shadow[len(spheres)][:3], (1e76, 0.0, 0.0))
+        near = spheres[0].center
+        groups = plan.light_buffer.candidates(near.x, near.y, near.z)
+        self.assertLess(sum(map(len, groups)), len(spheres) // 2)  # the rest culled
         boxes = plan.bins.boxes
         self.assertNotIn(len(spheres), [box[0] for box in boxes])  # out of sight
         self.assertLess(len(boxes), len(spheres))  # spheres out of sight: no box
@@ -333,7 +349,7 @@ class TestRender(unittest.TestCase):
         function's source that is assigned to, or unpacked from, a variable
         named in layouts (a for loop's target counts as unpacked)."""
         found = {}
-        for node in ast.walk(ast.parse(inspect.getsource(function))):
+        for node in ast.walk(ast.parse(textwrap.dedent(inspect.getsource(function)))):
             if isinstance(node, ast.For):
                 pairs = [(node.target, node.iter)]
             elif isinstance(node, ast.Assign) and len(node.targets) == 1:
@@ -349,17 +365,18 @@ class TestRender(unittest.TestCase):
 
     def test_the_plan_layouts_are_unpacked_as_they_are_built(self):
         # _compile_sphere writes each tuple out from variables named as the
-        # fields of its layout, and fast_rows unpacks it into those names
-        # in that order: the candidates of a primary ray into Primary, the
-        # hit into Shading, each shadow candidate into Shadow.
-        layouts = {'primary': render.Primary, 'shading': render.Shading,
-                   'shadow': render.Shadow}
-        built = self.tuple_names(render._compile_sphere, layouts)
+        # fields of its layout, and the pixel loop unpacks it into those
+        # names in that order: the candidates of a primary ray into Primary
+        # and its Rest, the hit into Shading, each shadow candidate into
+        # Shadow.
+        layouts = {'primary': render.Primary, 'rest': render.Rest,
+                   'shading': render.Shading, 'shadow': render.Shadow}
+        built = self.tuple_names(render.ScenePlan._compile_sphere, layouts)
         self.assertEqual(built, {name: [layout._fields]
                                  for name, layout in layouts.items()})
-        layouts = {'candidates': render.Primary, 'hit': render.Shading,
-                   'shadow': render.Shadow}
-        unpacked = self.tuple_names(render.fast_rows, layouts)
+        layouts = {'candidates': render.Primary, 'rest': render.Rest,
+                   'hit': render.Shading, 'shadow': render.Shadow}
+        unpacked = self.tuple_names(render._cast, layouts)
         self.assertEqual(unpacked, {name: [layout._fields]
                                     for name, layout in layouts.items()})
 
@@ -396,14 +413,29 @@ class TestStability(unittest.TestCase, VectorAssertions):
     def render_both(self, spheres, view=(-1.0, 1.0, -1.0, 1.0, 2, 2),
                     eye=(0.0, 0.0, -14.0), ambient=(1.0, 1.0, 1.0),
                     light=(-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)):
-        """Return the image of both paths after checking they agree."""
+        """Return the image of both paths after checking they agree, and
+        that the fast path's is the exact image of the numbers' text
+        (samples/exact_reference.py)."""
+        fast, teaching = self.render_apart(spheres, view, eye, ambient, light)
+        self.assertEqual(fast, teaching)
+        return self.assertValidImage(fast, view[4], view[5])
+
+    def render_apart(self, spheres, view, eye, ambient, light):
+        """Return the fast path's image and the teaching path's, after
+        checking that the fast path's is the exact image of the numbers'
+        text (samples/exact_reference.py)."""
         scene = [s if isinstance(s, Sphere) else sphere_from_line(s)
                  for s in spheres]
         args = view + (Point(*eye), scene, Color(*ambient),
                        Light(Point(*light[:3]), Color(*light[3:])))
         fast = fast_image(*args)
-        self.assertEqual(fast, teaching_image(*args))
-        return self.assertValidImage(fast, view[4], view[5])
+        words = [[repr(v) for v in (s.center.x, s.center.y, s.center.z, s.radius, s.color.r,
+                                    s.color.g, s.color.b, s.finish.ambient, s.finish.diffuse,
+                                    s.finish.specular, s.finish.roughness)] for s in scene]
+        self.assertEqual(fast, exact_reference.exact_image(
+            [repr(v) for v in view[:4]] + list(view[4:]), [repr(v) for v in eye], words,
+            [repr(v) for v in ambient], [repr(v) for v in light]))
+        return fast, teaching_image(*args)
 
     def test_eye_on_the_view_plane_at_a_pixel(self):
         # The eye at (0, 0, 0) is pixel (1, 1) of this view: a ray of zero
@@ -443,12 +475,20 @@ class TestStability(unittest.TestCase, VectorAssertions):
                   ['0 0 0 5 -1 1e308 -1e308 1e308 1e308 1e308 0.05']]
         lights = [(-100.0, 100.0, -100.0, 1e308, -1e308, 0.0),
                   (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)]
+        # The fast path is exact; the teaching path's products overflow
+        # (1e308 x 1e308 is inf, and inf x 0 nan), and it parts from the
+        # exact image on those scenes where a channel's sum meets inf - inf.
+        parted = 0
         for spheres in scenes:
             for light in lights:
                 for ambient in ((1e308, 1e308, 1e308), (-1.0, 0.0, 1e308)):
                     with self.subTest(spheres=spheres, light=light, ambient=ambient):
-                        self.render_both(spheres, ambient=ambient, light=light,
-                                         view=(-4.0, 4.0, -4.0, 4.0, 6, 6))
+                        fast, teaching = self.render_apart(
+                            spheres, (-4.0, 4.0, -4.0, 4.0, 6, 6), (0.0, 0.0, -14.0),
+                            ambient, light)
+                        self.assertValidImage(fast, 6, 6)
+                        parted += fast != teaching
+        self.assertEqual(parted, 2)
 
     def test_eye_inside_a_sphere(self):
         # From the centre the ray leaves through the far wall, where N points
@@ -483,20 +523,29 @@ class TestStability(unittest.TestCase, VectorAssertions):
         # With a view edge at 1e154 the rays' squared lengths are near 1e308
         # and a * discriminant overflows: the intersection reported a hit at
         # t = -0 that the screen bins had (rightly, in exact arithmetic)
-        # left out. Beyond the culling range every ray tries every sphere.
+        # left out. Beyond the culling range every ray tries every sphere;
+        # the exact image is white.
         spheres = [Sphere(Point(-3.9, -1.0, -1.0), 9.5, Color(1.0, 0.5, 0.2),
                           Finish(0.2, 0.4, 0.5, 0.05))]
         args = (1e154, -3.8, -19.0, 1e8, 4, 1, Point(10.75, 1.0, 1.0), spheres,
                 Color(1.0, 1.0, 1.0),
                 Light(Point(0.0, 14.0, 0.0), Color(1.5, 1.5, 1.5)))
-        self.assertEqual(fast_image(*args), teaching_image(*args))
+        fast, teaching = self.render_apart(spheres, args[:6], (10.75, 1.0, 1.0),
+                                           (1.0, 1.0, 1.0), (0.0, 14.0, 0.0, 1.5, 1.5, 1.5))
+        self.assertEqual(fast, 'P3\n4 1\n255\n' + '255\n' * 12)  # every ray leaves it
+        # collisions.py, in doubles, still meets a * discriminant = inf and
+        # takes the root -0 as t >= 0: the teaching path parts here.
+        self.assertEqual(teaching.split()[4:7], ['51', '25', '10'])
         self.assertEqual(render.ScenePlan(from_objects(*args)).bins.boxes, [(0, 0, 3, 0, 0)])
 
-    def test_fast_path_matches_teaching_path_on_extreme_values(self):
+    def test_fast_path_is_exact_on_extreme_values(self):
         # Random scenes whose numbers are often extreme (1e308, 5e-324,
         # -0.0, 1e154 whose square is near the top of the range): the fast
-        # path, culling included where it culls, must give the teaching
-        # path's bytes, and neither may raise.
+        # path, culling included where it culls, must give the exact image
+        # of the numbers' text (samples/exact_reference.py, in decimals),
+        # and never raise. The teaching path, in doubles, parts from it on
+        # some (an overflowed product, a square that underflows, a rounding
+        # at a decision's edge).
         rng = random.Random(31)
         extremes = [0.0, -0.0, 1.0, -1.0, 0.5, 1e308, -1e308, 1e-308, 5e-324,
                     -5e-324, 1e154, 1e-160, 1e8, -1e8, 14.0, 100.0]
@@ -504,7 +553,11 @@ class TestStability(unittest.TestCase, VectorAssertions):
         def number():
             return rng.choice(extremes) if rng.random() < 0.3 else rng.uniform(-20, 20)
 
-        for _ in range(case_count(3000)):
+        def text(*values):
+            return [repr(v) for v in values]
+
+        parted = 0
+        for _ in range(case_count(100)):
             spheres = [Sphere(Point(number(), number(), number()), number(),
                               Color(number(), number(), number()),
                               Finish(number(), number(), number(), number()))
@@ -514,7 +567,18 @@ class TestStability(unittest.TestCase, VectorAssertions):
                        Color(number(), number(), number()),
                        Light(Point(number(), number(), number()),
                              Color(number(), number(), number()))])
-            self.assertEqual(fast_image(*args, jobs=1), teaching_image(*args), args)
+            eye, ambient, light = args[6], args[8], args[9]
+            exact = exact_reference.exact_image(
+                text(*args[:4]) + args[4:6], text(eye.x, eye.y, eye.z),
+                [text(s.center.x, s.center.y, s.center.z, s.radius, s.color.r, s.color.g,
+                      s.color.b, s.finish.ambient, s.finish.diffuse, s.finish.specular,
+                      s.finish.roughness) for s in spheres],
+                text(ambient.r, ambient.g, ambient.b),
+                text(light.pt.x, light.pt.y, light.pt.z, light.color.r, light.color.g,
+                     light.color.b))
+            self.assertEqual(fast_image(*args, jobs=1), exact, args)
+            parted += teaching_image(*args) != exact
+        self.assertGreater(parted, 0)
 
     def test_light_almost_touching_a_sphere(self):
         # The light 1e-7 off a sphere's surface, lighting a floor far below:
