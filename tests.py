@@ -39,7 +39,9 @@ from vector_math import (difference_point, difference_vector, dot_vector,
 PACKAGE_TESTS = ('engine.tests.test_image', 'engine.tests.test_render',
                  'engine.tests.test_exact', 'engine.tests.test_explain',
                  'engine.tests.test_program', 'engine.tests.test_faults',
-                 'classroom.tests.test_contract', 'classroom.tests.test_grade')
+                 'classroom.tests.test_contract', 'classroom.tests.test_judge',
+                 'classroom.tests.test_images', 'classroom.tests.test_corpus',
+                 'classroom.tests.test_grade')
 
 
 class TestUtility(unittest.TestCase):

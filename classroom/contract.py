@@ -2,453 +2,287 @@
 the classes and functions it names, part by part (1, 2, 3, D1-D5, E), and
 what its two programs must print and write.
 
-    run_check(check, student)       -> (verdict, detail, image)
-    judge_program(check, result)    -> (verdict, detail, image)
+A function check asks questions: each is the text of a call, a function
+that makes the call on a student's code (run only in the check's own
+process, never in the grader's), and the answer the assignment expects,
+as plain data that the grader compares with what came back (judge.py).
+A program check names a program, its arguments and what it must print or
+write. So what a student's code says can never be a verdict: it is only
+ever an answer, compared with these.
 
-The project's own tests run every check against the project (it is its
-own first student), and grade.py runs the same checks against a student's
-files. Only the contract is checked, never this project's own choices:
-floats are compared with the course's epsilon_equal tolerance (1e-5),
-images with one level of rounding allowed, messages by their words; where
-the assignment is silent (a zero direction, roughness 0) nothing is asked.
-Every expected value was worked by hand from the assignment's formulas
-(beside each case) or is the course's own image.
+    questions(check)   -> the check's [Ask(text, run, expected)]
+    all_checks()       -> every check, in the order of the parts
 
-This file imports nothing of the project: run as a script, it is the
-process one check runs in (grade.py starts it), with the student's files
-on the module path under their own names.
+Only the contract is asked, never this project's own choices: floats are
+compared with the course's epsilon_equal tolerance (1e-5), images against
+the course's own, a channel one level off only where the exact value lies
+within rounding of an integer, messages by their words; where the
+assignment is silent (a zero direction, roughness 0, an __eq__ of the
+attributes later parts add to Sphere) nothing is asked. Every expected
+value was worked by hand from the assignment's formulas (beside each
+case) or is the course's own image.
 
-Verdicts: 'pass', 'fail' (what was called, what was expected, what came
-back), 'error' (the exception's last line), 'missing' (the file or the
-name), 'timed out'.
+This module imports nothing of the project: the check's process runs it
+with the student's files on the module path under their own names.
+
+Key: s is the student (probe.Student, in the check's process): s.point(),
+s.vector(), s.sphere() and the rest make the student's own objects,
+s.call(module, name, ...) calls the student's function, s.known(obj,
+label) names an object given so that an answer can be told to be it.
 """
 
 import collections
-import importlib
-import io
-import json
-import os
-import re
-import signal
-import sys
-import traceback
 
 # utility.epsilon_equal's tolerance, as the course hands it out.
 EPSILON = 0.00001
 
-# The assignment's parts, in order.
+# The assignment's parts, in order, with what each adds.
 PARTS = ('1', '2', '3', 'D1', 'D2', 'D3', 'D4', 'D5', 'E')
+PART_TITLES = {'1': 'the data classes', '2': 'equality and the vector functions',
+               '3': 'collisions', 'D1': 'casting: hit or miss', 'D2': 'colour',
+               'D3': 'ambient light', 'D4': 'diffuse light and shadows',
+               'D5': 'specular light', 'E': 'the programs'}
 
 # The files a student hands in.
 FILES = ('data.py', 'utility.py', 'vector_math.py', 'collisions.py', 'cast.py',
          'commandline.py', 'ray_caster.py', 'casting_test.py')
 
-# Part 5's small view, and the scene every casting test uses.
+# The attributes the assignment names: what an answer is described by.
+ATTRIBUTES = ('x', 'y', 'z', 'pt', 'dir', 'center', 'radius', 'color', 'finish',
+              'r', 'g', 'b', 'ambient', 'diffuse', 'specular', 'roughness')
+
+# Part 5's small view, and the defaults of ray_caster.py's flags (Part E).
 SMALL_VIEW = (0.05859357, 0.44921857, 2.03125, 2.421875, 20, 20)
 SMALL_VIEW_WORDS = ('0.05859357', '0.44921857', '2.03125', '2.421875', '20', '20')
+DEFAULT_EYE = (0.0, 0.0, -14.0)
+DEFAULT_VIEW = (-10.0, 10.0, -7.5, 7.5, 512, 384)
+DEFAULT_LIGHT = ((-100.0, 100.0, -100.0), (1.5, 1.5, 1.5))
+DEFAULT_AMBIENT = (1.0, 1.0, 1.0)
 
-# The course's usage line (ray_caster.py with no arguments).
-USAGE = ('usage: python ray_caster.py <filename> [-eye x y z] '
-         '[-view min_x max_x min_y max_y width height] [-light x y z r g b] '
-         '[-ambient r g b]')
+# One question of a check: the call as a report shows it, the function that
+# makes it (on the student, in the check's process) and the expected answer.
+Ask = collections.namedtuple('Ask', 'text run expected')
 
-# A function check: part, name, the modules it needs, the function that
-# runs it on a Student. A program check: part, name, the program, its
-# arguments (words; 'samples/...' names a file of the project's samples),
-# and the judge of its result.
-Check = collections.namedtuple('Check', 'part name needs run')
-ProgramCheck = collections.namedtuple('ProgramCheck', 'part name program args judge')
+# A function check: its part and name, the assignment names it judges (its
+# subjects: module.function or module.Class.method), the checks whose
+# failure explains its own (after), and ask(s), the list of its questions.
+Check = collections.namedtuple('Check', 'part name subjects after ask')
 
+# A program check: part, name, the program, its arguments (words;
+# 'samples/...' names a file of the project's samples), the expected
+# output, and the checks whose failure explains its own.
+Program = collections.namedtuple('Program', 'part name program args expected after')
 
-class Failed(Exception):
-    """A check's expectation not met: the message says what was called,
-    what was expected and what came back, in one line."""
-
-
-class Missing(Exception):
-    """A file or a name the check needs is not there."""
-
-
-class Unavailable(Exception):
-    """A module the check needs cannot be imported: the message is the
-    file and the exception's last line."""
-
-
-class TimedOut(BaseException):
-    """The check's process used up its CPU time (raised by the SIGXCPU
-    handler; a BaseException, so that the student's except Exception does
-    not swallow it)."""
-
-
-# ---------------------------------------------------------------- a student
-
-class Student:
-    """The modules of an implementation, imported by name when first asked
-    for: from the module path (a student's copy, or the project itself)."""
-
-    def __init__(self, directory=None):
-        self.directory = directory  # where the files are, to tell missing ones
-        self.modules = {}
-
-    def module(self, name):
-        """Return the module name; raise Missing when its file is not
-        there, Unavailable when it cannot be imported."""
-        if name not in self.modules:
-            if (self.directory is not None
-                    and not os.path.exists(os.path.join(self.directory, name + '.py'))):
-                raise Missing('no %s.py' % name)
-            try:
-                self.modules[name] = importlib.import_module(name)
-            except BaseException as error:  # SyntaxError, SystemExit, ...
-                if isinstance(error, (TimedOut, KeyboardInterrupt)):
-                    raise
-                raise Unavailable('%s.py: %s' % (name, last_line(error))) from None
-        return self.modules[name]
-
-    def get(self, module, name):
-        """Return module.name (a class or function); raise Missing when
-        it is not defined."""
-        found = getattr(self.module(module), name, None)
-        if found is None:
-            raise Missing('%s.py defines no %s' % (module, name))
-        return found
-
-
-def last_line(error):
-    """Return an exception's last line (type: message), with where in the
-    student's files it was raised, when it was."""
-    text = ''.join(traceback.format_exception_only(type(error), error)).strip()
-    text = text.splitlines()[-1] if text else type(error).__name__
-    if isinstance(error, SyntaxError):
-        return '%s (%s line %s)' % (text, os.path.basename(error.filename or '?'),
-                                    error.lineno)
-    frames = [frame for frame in traceback.extract_tb(error.__traceback__)
-              if os.path.basename(frame.filename) != os.path.basename(__file__)]
-    if frames:
-        frame = frames[-1]
-        return '%s (%s line %d, in %s)' % (text, os.path.basename(frame.filename),
-                                           frame.lineno, frame.name)
-    return text
-
-
-# ---------------------------------------------------------------- comparing
-
-def close(actual, expected):
-    """Return True when the number actual is within EPSILON of expected."""
-    try:
-        return actual == expected or abs(actual - expected) < EPSILON
-    except TypeError:
-        return False
-
-
-def shown(value):
-    """Return a value as a message shows it: a point as (x, y, z), a
-    vector as <x, y, z>, a colour as Color(r, g, b), numbers short."""
-    if isinstance(value, bool) or value is None:
-        return repr(value)
-    if isinstance(value, (int, float)):
-        return '%.10g' % value
-    if isinstance(value, (list, tuple)):
-        inner = ', '.join(shown(item) for item in value)
-        return '[%s]' % inner if isinstance(value, list) else '(%s)' % inner
-    kind = type(value).__name__
-    if all(hasattr(value, a) for a in 'xyz'):
-        x, y, z = (shown(getattr(value, a)) for a in 'xyz')
-        return ('<%s, %s, %s>' if kind == 'Vector' else '(%s, %s, %s)') % (x, y, z)
-    if all(hasattr(value, a) for a in 'rgb'):
-        return 'Color(%s, %s, %s)' % tuple(shown(getattr(value, a)) for a in 'rgb')
-    if hasattr(value, 'center') and hasattr(value, 'radius'):
-        return 'Sphere(%s, %s)' % (shown(value.center), shown(value.radius))
-    return kind
-
-
-def expect(call, actual, expected, same):
-    """Raise Failed (call: expected ..., got ...) unless same(actual)."""
-    if not same(actual):
-        raise Failed('%s: expected %s, got %s' % (call, expected, shown(actual)))
-
-
-def expect_number(call, actual, expected):
-    expect(call, actual, shown(expected), lambda a: close(a, expected))
-
-
-def expect_xyz(call, actual, kind, x, y, z):
-    """Expect a new object of class kind (Point or Vector) at x, y, z."""
-    shape = '<%s, %s, %s>' if kind == 'Vector' else '(%s, %s, %s)'
-    expect(call, actual, 'the %s %s' % (kind, shape % (shown(x), shown(y), shown(z))),
-           lambda a: (type(a).__name__ == kind
-                      and all(close(getattr(a, k, None), v) for k, v in zip('xyz', (x, y, z)))))
-
-
-def expect_color(call, actual, r, g, b):
-    expect(call, actual, 'Color(%s, %s, %s)' % (shown(r), shown(g), shown(b)),
-           lambda a: all(close(getattr(a, k, None), v) for k, v in zip('rgb', (r, g, b))))
-
-
-def expect_attributes(call, actual, **values):
-    """Expect an object whose attributes are the values (numbers compared
-    with close; a point or colour the one given or one of its values)."""
-    for name, value in values.items():
-        got = getattr(actual, name, '(no attribute %s)' % name)
-        if isinstance(value, (int, float)):
-            same = close(got, value)
-        else:  # the object given, or one with its values
-            fields = [f for f in ('x', 'y', 'z', 'r', 'g', 'b') if hasattr(value, f)]
-            same = got is value or (bool(fields) and all(
-                close(getattr(got, f, None), getattr(value, f)) for f in fields))
-        if not same:
-            raise Failed('%s.%s: expected %s, got %s'
-                         % (call, name, shown(value), got if isinstance(got, str)
-                            else shown(got)))
-
-
-def defines_eq(cls):
-    """Return True when cls (or a class it derives from) defines __eq__."""
-    return getattr(cls, '__eq__', object.__eq__) is not object.__eq__
-
-
-# ---------------------------------------------------------------- P3 images
-
-def p3_pixels(text, width, height):
-    """Return the r, g, b values (ints) of a P3 image's text of width x
-    height; raise Failed when it is not one."""
-    words = re.sub(r'#[^\n]*', ' ', text).split()
-    if words[:1] == ['P3']:
-        header, words = words[1:4], words[4:]
-        if header != [str(width), str(height), '255']:
-            raise Failed('the P3 header says %s, expected %d %d 255'
-                         % (' '.join(header), width, height))
-    else:
-        raise Failed('the output does not start with P3: %s' % (words[:1] or ['nothing'])[0])
-    if len(words) != 3 * width * height:
-        raise Failed('%d numbers after the header, expected %d (%d x %d pixels)'
-                     % (len(words), 3 * width * height, width, height))
-    try:
-        return [int(word) for word in words]
-    except ValueError:
-        raise Failed('the image holds words that are not whole numbers') from None
-
-
-class ImagesDiffer(Failed):
-    """Two images further apart than allowed; .first: the (column, row) of
-    the first differing pixels."""
-
-    def __init__(self, message, first):
-        super().__init__(message)
-        self.first = first
-
-
-def compare_images(actual, expected, width, largest_allowed=1, shown_pixels=3):
-    """Return (pixels that differ, largest difference, the first differing
-    pixels as (column, row, actual rgb, expected rgb)) of two lists of
-    values; raise ImagesDiffer when a channel differs by more than
-    largest_allowed."""
-    differing, largest, first = 0, 0, []
-    for i in range(0, len(expected), 3):
-        a, e = actual[i:i + 3], expected[i:i + 3]
-        if a != e:
-            differing += 1
-            largest = max(largest, max(abs(p - q) for p, q in zip(a, e)))
-            if len(first) < shown_pixels:
-                first.append((i // 3 % width, i // 3 // width, tuple(a), tuple(e)))
-    if largest > largest_allowed:
-        raise ImagesDiffer('%d of %d pixels differ, largest difference %d; %s'
-                           % (differing, len(expected) // 3, largest,
-                              '; '.join('(%d, %d): got %d %d %d, expected %d %d %d'
-                                        % ((c, r) + a + e) for c, r, a, e in first)),
-                           [(c, r) for c, r, _, _ in first])
-    return differing, largest, first
-
-
-def read_reference(samples, *parts):
-    """Return the text of a reference file in the project's samples."""
-    with open(os.path.join(samples, *parts)) as stream:
-        return stream.read()
-
-
-# ---------------------------------------------------------------- the checks
+# The expected answers, plain data. Given: the object given as label, or
+# one with the values of like.
+Number = collections.namedtuple('Number', 'value')
+Xyz = collections.namedtuple('Xyz', 'kind x y z')
+Rgb = collections.namedtuple('Rgb', 'r g b')
+Given = collections.namedtuple('Given', 'label like')
+Attributes = collections.namedtuple('Attributes', 'pairs')
+Is = collections.namedtuple('Is', 'value')
+Pairs = collections.namedtuple('Pairs', 'pairs')
+Image = collections.namedtuple('Image', 'reference width height')
+# What a program must print or write: an image (printed: on standard
+# output or in image.ppm, as casting_test.py may), the malformed lines'
+# messages and then an image, the usage line, a refusal to go on.
+ProgramImage = collections.namedtuple('ProgramImage', 'reference width height printed')
+MalformedLines = collections.namedtuple('MalformedLines', 'lines image')
+UsageLine = collections.namedtuple('UsageLine', 'flags')
+Refusal = collections.namedtuple('Refusal', 'name')
 
 CHECKS = []
 
 
-def check(part, name, *needs):
-    """Register the decorated function as the check of name in part."""
-    def register(function):
-        CHECKS.append(Check(part, name, needs, function))
-        return function
+def check(part, name, subjects, after=()):
+    """Register the decorated ask(s) as the check of name in part."""
+    def register(ask):
+        CHECKS.append(Check(part, name, tuple(subjects), tuple(after), ask))
+        return ask
     return register
 
 
-def made(s, kind, *args):
-    """Return data.kind(*args) of the student's classes."""
-    return s.get('data', kind)(*args)
+def questions(a_check):
+    """Return the questions of a function check. Their run functions are
+    not called: what each asks of the student waits until it is run."""
+    return a_check.ask(None)
 
 
-def point(s, x, y, z):
-    return made(s, 'Point', x, y, z)
+# ---------------------------------------------------------------- Part 1
+
+def _made_check(kind, args, names):
+    """A check that kind(*args) has the attributes names, in that order."""
+    def ask(s):
+        return [Ask('%s(%s)' % (kind, ', '.join('%g' % a for a in args)),
+                    lambda: s.make(kind, *args),
+                    Attributes(tuple(zip(names, map(Number, args)))))]
+    return ask
 
 
-def vector(s, x, y, z):
-    return made(s, 'Vector', x, y, z)
+check('1', 'Point', ['data.Point.__init__'])(
+    _made_check('Point', (1.5, -2.0, 3.25), 'xyz'))
+check('1', 'Vector', ['data.Vector.__init__'])(
+    _made_check('Vector', (1.5, -2.0, 3.25), 'xyz'))
 
 
-def sphere(s, center, radius, color=(1.0, 1.0, 1.0), finish=(0.2, 0.4, 0.5, 0.05)):
-    """Return a student's Sphere: center a Point, color and finish numbers."""
-    return made(s, 'Sphere', center, radius, made(s, 'Color', *color),
-                made(s, 'Finish', *finish))
-
-
-# Part 1: the data classes and their __init__, arguments in order.
-
-def _attributes_check(kind, args, names, text):
-    def run(s):
-        made_one = made(s, kind, *args)
-        expect_attributes(text, made_one, **dict(zip(names, args)))
-    return run
-
-
-check('1', 'Point', 'data')(_attributes_check('Point', (1.5, -2.0, 3.25), 'xyz',
-                                              'Point(1.5, -2.0, 3.25)'))
-check('1', 'Vector', 'data')(_attributes_check('Vector', (1.5, -2.0, 3.25), 'xyz',
-                                               'Vector(1.5, -2.0, 3.25)'))
-
-
-@check('1', 'Ray', 'data')
+@check('1', 'Ray', ['data.Ray.__init__'])
 def _ray(s):
-    pt, direction = point(s, 1.0, 2.0, 3.0), vector(s, 4.0, 5.0, 6.0)
-    ray = made(s, 'Ray', pt, direction)
-    expect_attributes('Ray(Point(1, 2, 3), Vector(4, 5, 6))', ray, pt=pt, dir=direction)
+    def make():
+        return s.make('Ray', s.known(s.point(1.0, 2.0, 3.0), 'pt'),
+                      s.known(s.vector(4.0, 5.0, 6.0), 'dir'))
+    return [Ask('Ray(Point(1, 2, 3), Vector(4, 5, 6))', make,
+                Attributes((('pt', Given('pt', Xyz('Point', 1.0, 2.0, 3.0))),
+                            ('dir', Given('dir', Xyz('Vector', 4.0, 5.0, 6.0))))))]
 
 
-@check('1', 'Sphere', 'data')
+@check('1', 'Sphere', ['data.Sphere.__init__'])
 def _sphere(s):
-    center = point(s, 1.0, 2.0, 3.0)
-    made_one = sphere(s, center, 4.5)
-    expect_attributes('Sphere(Point(1, 2, 3), 4.5, ...)', made_one, center=center,
-                      radius=4.5)
+    return [Ask('Sphere(Point(1, 2, 3), 4.5, ...)',
+                lambda: s.sphere(s.known(s.point(1.0, 2.0, 3.0), 'center'), 4.5),
+                Attributes((('center', Given('center', Xyz('Point', 1.0, 2.0, 3.0))),
+                            ('radius', Number(4.5)))))]
 
 
-# Part 2: __eq__, and the vector functions.
+# ---------------------------------------------------------------- Part 2
 
-def _eq_check(kind, make, same_args, different):
+def _eq_check(kind, make, same, different):
     """A check that kind's __eq__ is True for equal attributes and False
-    when any one differs (different: (label, args) pairs)."""
-    def run(s):
-        cls = s.get('data', kind)
-        if not defines_eq(cls):
-            raise Missing('data.%s defines no __eq__' % kind)
-        expect('%s == %s, the same values' % (kind, kind),
-               make(s, *same_args) == make(s, *same_args), True, lambda a: a is True)
+    when any one differs: make(s, *args) makes one, same are the args of
+    both, different (label, args) pairs one that differs in label."""
+    def ask(s):
+        asked = [Ask('data.%s defines __eq__' % kind, lambda: s.defines_eq(kind), Is(True)),
+                 Ask('%s == %s, the same values' % (kind, kind),
+                     lambda: make(s, *same) == make(s, *same), Is(True))]
         for label, args in different:
-            expect('%s == %s, %s differs' % (kind, kind, label),
-                   make(s, *same_args) == make(s, *args), False, lambda a: a is False)
-    return run
+            asked.append(Ask('%s == %s, %s differs' % (kind, kind, label),
+                             lambda args=args: make(s, *same) == make(s, *args), Is(False)))
+        return asked
+    return ask
 
 
-def _make_xyz(kind):
-    return lambda s, *args: made(s, kind, *args)
+def _made(kind):
+    return lambda s, *args: s.make(kind, *args)
 
 
-check('2', 'Point.__eq__', 'data')(_eq_check(
-    'Point', _make_xyz('Point'), (1.0, 2.0, 3.0),
-    [('x', (1.5, 2.0, 3.0)), ('y', (1.0, 2.5, 3.0)), ('z', (1.0, 2.0, 3.5))]))
-check('2', 'Vector.__eq__', 'data')(_eq_check(
-    'Vector', _make_xyz('Vector'), (1.0, 2.0, 3.0),
-    [('x', (1.5, 2.0, 3.0)), ('y', (1.0, 2.5, 3.0)), ('z', (1.0, 2.0, 3.5))]))
+_XYZ_DIFFERENCES = [('x', (1.5, 2.0, 3.0)), ('y', (1.0, 2.5, 3.0)), ('z', (1.0, 2.0, 3.5))]
+check('2', 'Point.__eq__', ['data.Point.__eq__'])(
+    _eq_check('Point', _made('Point'), (1.0, 2.0, 3.0), _XYZ_DIFFERENCES))
+check('2', 'Vector.__eq__', ['data.Vector.__eq__'])(
+    _eq_check('Vector', _made('Vector'), (1.0, 2.0, 3.0), _XYZ_DIFFERENCES))
 
 
 def _make_ray(s, origin, direction):
-    return made(s, 'Ray', point(s, *origin), vector(s, *direction))
+    return s.make('Ray', s.point(*origin), s.vector(*direction))
 
 
-check('2', 'Ray.__eq__', 'data')(_eq_check(
+check('2', 'Ray.__eq__', ['data.Ray.__eq__'])(_eq_check(
     'Ray', _make_ray, ((1.0, 2.0, 3.0), (4.0, 5.0, 6.0)),
     [('pt', ((1.0, 2.0, 3.5), (4.0, 5.0, 6.0))), ('dir', ((1.0, 2.0, 3.0), (4.0, 5.5, 6.0)))]))
 
 
-def _make_sphere(s, center, radius, color, finish):
-    return sphere(s, point(s, *center), radius, color, finish)
+def _make_sphere(s, center, radius):
+    return s.sphere(s.point(*center), radius)
 
 
-_SPHERE = ((1.0, 2.0, 3.0), 4.0, (0.5, 0.4, 0.3), (0.2, 0.4, 0.5, 0.05))
-check('2', 'Sphere.__eq__', 'data')(_eq_check(
-    'Sphere', _make_sphere, _SPHERE,
-    [('center', ((1.0, 2.0, 3.5),) + _SPHERE[1:]),
-     ('radius', _SPHERE[:1] + (4.5,) + _SPHERE[2:]),
-     ('color', _SPHERE[:2] + ((0.5, 0.9, 0.3),) + _SPHERE[3:]),
-     ('finish', _SPHERE[:3] + ((0.2, 0.4, 0.9, 0.05),))]))
+# Part 2's Sphere has a centre and a radius; the assignment never says to
+# compare the colour and finish that later parts add, so they are not asked.
+check('2', 'Sphere.__eq__', ['data.Sphere.__eq__'])(_eq_check(
+    'Sphere', _make_sphere, ((1.0, 2.0, 3.0), 4.0),
+    [('center', ((1.0, 2.0, 3.5), 4.0)), ('radius', ((1.0, 2.0, 3.0), 4.5))]))
 
 
-@check('2', 'scale_vector', 'data', 'vector_math')
+def _unchanged(text, given, kind, values):
+    """The question that the object given['it'] still holds values."""
+    return Ask('the %s given to %s, afterwards' % (kind, text), lambda: given['it'],
+               Xyz(kind, *values))
+
+
+def _keeping(s, given, made):
+    """Return made, remembered in given['it'] (for _unchanged)."""
+    given['it'] = made
+    return made
+
+
+@check('2', 'scale_vector', ['vector_math.scale_vector'])
 def _scale_vector(s):
-    # The assignment's example: <1, 2, 3> scaled by 1.5 is <1.5, 3, 4.5>.
-    original = vector(s, 1.0, 2.0, 3.0)
-    scaled = s.get('vector_math', 'scale_vector')(original, 1.5)
-    expect_xyz('scale_vector(Vector(1, 2, 3), 1.5)', scaled, 'Vector', 1.5, 3.0, 4.5)
-    expect_xyz('the vector given to scale_vector(Vector(1, 2, 3), 1.5), afterwards',
-               original, 'Vector', 1.0, 2.0, 3.0)
+    # The assignment's example: <1, 2, 3> scaled by 1.5 is <1.5, 3, 4.5>, a
+    # new vector.
+    given, text = {}, 'scale_vector(Vector(1, 2, 3), 1.5)'
+    return [Ask(text, lambda: s.call('vector_math', 'scale_vector',
+                                     _keeping(s, given, s.vector(1.0, 2.0, 3.0)), 1.5),
+                Xyz('Vector', 1.5, 3.0, 4.5)),
+            _unchanged(text, given, 'Vector', (1.0, 2.0, 3.0))]
 
 
-@check('2', 'dot_vector', 'data', 'vector_math')
+@check('2', 'dot_vector', ['vector_math.dot_vector'])
 def _dot_vector(s):
     # 1*4 + 2*(-5) + 3*6 = 12
-    dot = s.get('vector_math', 'dot_vector')
-    expect_number('dot_vector(Vector(1, 2, 3), Vector(4, -5, 6))',
-                  dot(vector(s, 1.0, 2.0, 3.0), vector(s, 4.0, -5.0, 6.0)), 12.0)
+    return [Ask('dot_vector(Vector(1, 2, 3), Vector(4, -5, 6))',
+                lambda: s.call('vector_math', 'dot_vector', s.vector(1.0, 2.0, 3.0),
+                               s.vector(4.0, -5.0, 6.0)),
+                Number(12.0))]
 
 
-@check('2', 'length_vector', 'data', 'vector_math')
+@check('2', 'length_vector', ['vector_math.length_vector'])
 def _length_vector(s):
     # sqrt(4 + 9 + 36) = 7
-    expect_number('length_vector(Vector(2, 3, 6))',
-                  s.get('vector_math', 'length_vector')(vector(s, 2.0, 3.0, 6.0)), 7.0)
+    return [Ask('length_vector(Vector(2, 3, 6))',
+                lambda: s.call('vector_math', 'length_vector', s.vector(2.0, 3.0, 6.0)),
+                Number(7.0))]
 
 
-@check('2', 'normalize_vector', 'data', 'vector_math')
+@check('2', 'normalize_vector', ['vector_math.normalize_vector'])
 def _normalize_vector(s):
-    # <2, 3, 6> / 7
-    expect_xyz('normalize_vector(Vector(2, 3, 6))',
-               s.get('vector_math', 'normalize_vector')(vector(s, 2.0, 3.0, 6.0)),
-               'Vector', 2 / 7, 3 / 7, 6 / 7)
+    # <2, 3, 6> / 7, a new vector
+    given, text = {}, 'normalize_vector(Vector(2, 3, 6))'
+    return [Ask(text, lambda: s.call('vector_math', 'normalize_vector',
+                                     _keeping(s, given, s.vector(2.0, 3.0, 6.0))),
+                Xyz('Vector', 2 / 7, 3 / 7, 6 / 7)),
+            _unchanged(text, given, 'Vector', (2.0, 3.0, 6.0))]
 
 
-@check('2', 'difference_point', 'data', 'vector_math')
+@check('2', 'difference_point', ['vector_math.difference_point'])
 def _difference_point(s):
     # (9, 0, 1) - (1, 2, 3), a Vector
-    difference = s.get('vector_math', 'difference_point')
-    expect_xyz('difference_point(Point(9, 0, 1), Point(1, 2, 3))',
-               difference(point(s, 9.0, 0.0, 1.0), point(s, 1.0, 2.0, 3.0)),
-               'Vector', 8.0, -2.0, -2.0)
+    return [Ask('difference_point(Point(9, 0, 1), Point(1, 2, 3))',
+                lambda: s.call('vector_math', 'difference_point', s.point(9.0, 0.0, 1.0),
+                               s.point(1.0, 2.0, 3.0)),
+                Xyz('Vector', 8.0, -2.0, -2.0))]
 
 
-@check('2', 'difference_vector', 'data', 'vector_math')
+@check('2', 'difference_vector', ['vector_math.difference_vector'])
 def _difference_vector(s):
-    difference = s.get('vector_math', 'difference_vector')
-    expect_xyz('difference_vector(Vector(9, 0, 1), Vector(1, 2, 3))',
-               difference(vector(s, 9.0, 0.0, 1.0), vector(s, 1.0, 2.0, 3.0)),
-               'Vector', 8.0, -2.0, -2.0)
+    return [Ask('difference_vector(Vector(9, 0, 1), Vector(1, 2, 3))',
+                lambda: s.call('vector_math', 'difference_vector', s.vector(9.0, 0.0, 1.0),
+                               s.vector(1.0, 2.0, 3.0)),
+                Xyz('Vector', 8.0, -2.0, -2.0))]
 
 
-@check('2', 'translate_point', 'data', 'vector_math')
+@check('2', 'translate_point', ['vector_math.translate_point'])
 def _translate_point(s):
-    # The assignment's example: (9, 0, 1) along <1, 2, 3> is (10, 2, 4).
-    translate = s.get('vector_math', 'translate_point')
-    expect_xyz('translate_point(Point(9, 0, 1), Vector(1, 2, 3))',
-               translate(point(s, 9.0, 0.0, 1.0), vector(s, 1.0, 2.0, 3.0)),
-               'Point', 10.0, 2.0, 4.0)
+    # The assignment's example: (9, 0, 1) along <1, 2, 3> is (10, 2, 4), a
+    # new point.
+    given, text = {}, 'translate_point(Point(9, 0, 1), Vector(1, 2, 3))'
+    return [Ask(text, lambda: s.call('vector_math', 'translate_point',
+                                     _keeping(s, given, s.point(9.0, 0.0, 1.0)),
+                                     s.vector(1.0, 2.0, 3.0)),
+                Xyz('Point', 10.0, 2.0, 4.0)),
+            _unchanged(text, given, 'Point', (9.0, 0.0, 1.0))]
 
 
-@check('2', 'vector_from_to', 'data', 'vector_math')
+@check('2', 'vector_from_to', ['vector_math.vector_from_to'])
 def _vector_from_to(s):
     # to - from: (9, 0, 1) - (1, 2, 3)
-    from_to = s.get('vector_math', 'vector_from_to')
-    expect_xyz('vector_from_to(Point(1, 2, 3), Point(9, 0, 1))',
-               from_to(point(s, 1.0, 2.0, 3.0), point(s, 9.0, 0.0, 1.0)),
-               'Vector', 8.0, -2.0, -2.0)
+    return [Ask('vector_from_to(Point(1, 2, 3), Point(9, 0, 1))',
+                lambda: s.call('vector_math', 'vector_from_to', s.point(1.0, 2.0, 3.0),
+                               s.point(9.0, 0.0, 1.0)),
+                Xyz('Vector', 8.0, -2.0, -2.0))]
 
 
-# Part 3: the intersections. Each case: its text, the ray (origin,
-# direction), the sphere (centre, radius), and the point or None.
+# ---------------------------------------------------------------- Part 3
+
+# Each case: its text, the ray (origin, direction), the sphere (centre,
+# radius), and the point or None.
 INTERSECTIONS = [
     # t**2 + 10t + 24 = 0 from z = -5 towards a unit sphere: t = 4 (near), 6
     ('in front: the near point', ((0, 0, -5), (0, 0, 1)), ((0, 0, 0), 1), (0, 0, -1)),
@@ -464,286 +298,267 @@ INTERSECTIONS = [
 ]
 
 
-def _ray_of(s, origin, direction):
-    return made(s, 'Ray', point(s, *map(float, origin)), vector(s, *map(float, direction)))
+def _coordinates(values):
+    return '(%s)' % ', '.join('%g' % v for v in values)
 
 
-@check('3', 'sphere_intersection_point', 'data', 'collisions')
+@check('3', 'sphere_intersection_point', ['collisions.sphere_intersection_point'])
 def _sphere_intersection_point(s):
-    function = s.get('collisions', 'sphere_intersection_point')
+    asked = []
     for text, (origin, direction), (center, radius), expected in INTERSECTIONS:
-        call = 'sphere_intersection_point(Ray(%s, %s), sphere at %s radius %s) [%s]' % (
-            shown(tuple(map(float, origin))), '<%s, %s, %s>' % direction,
-            shown(tuple(map(float, center))), radius, text)
-        got = function(_ray_of(s, origin, direction),
-                       sphere(s, point(s, *map(float, center)), float(radius)))
-        if expected is None:
-            expect(call, got, 'None', lambda a: a is None)
-        else:
-            expect_xyz(call, got, 'Point', *expected)
+        call = 'sphere_intersection_point(Ray(%s, <%s>), sphere at %s radius %g) [%s]' % (
+            _coordinates(origin), _coordinates(direction)[1:-1], _coordinates(center), radius,
+            text)
+        asked.append(Ask(call, lambda o=origin, d=direction, c=center, r=radius: s.call(
+            'collisions', 'sphere_intersection_point', s.ray(o, d),
+            s.sphere(s.point(*map(float, c)), float(r))),
+            Is(None) if expected is None else Xyz('Point', *expected)))
+    return asked
 
 
-@check('3', 'find_intersection_points', 'data', 'collisions')
+def _three_spheres(s):
+    """Spheres at z 0, at x 5 and at z 5, named sphere 1, 2 and 3."""
+    return [s.known(s.sphere(s.point(x, 0.0, z), radius), 'sphere %d' % number)
+            for number, (x, z, radius) in enumerate([(0.0, 0.0, 1.0), (5.0, 0.0, 1.0),
+                                                     (0.0, 5.0, 2.0)], 1)]
+
+
+@check('3', 'find_intersection_points', ['collisions.find_intersection_points'])
 def _find_intersection_points(s):
-    function = s.get('collisions', 'find_intersection_points')
-    # Along z from -10: the first and third spheres are met, the second not.
-    spheres = [sphere(s, point(s, 0.0, 0.0, 0.0), 1.0),
-               sphere(s, point(s, 5.0, 0.0, 0.0), 1.0),
-               sphere(s, point(s, 0.0, 0.0, 5.0), 2.0)]
-    ray = _ray_of(s, (0, 0, -10), (0, 0, 1))
-    call = 'find_intersection_points([spheres at z 0, at x 5, at z 5], ray along z from -10)'
-    got = function(spheres, ray)
-    expected = '[(sphere 1, Point(0, 0, -1)), (sphere 3, Point(0, 0, 3))]'
-
-    def same(found):
-        try:
-            pairs = list(found)
-            return (len(pairs) == 2 and all(len(pair) == 2 for pair in pairs)
-                    and pairs[0][0] is spheres[0] and pairs[1][0] is spheres[2]
-                    and all(close(getattr(pairs[0][1], k, None), v)
-                            for k, v in zip('xyz', (0, 0, -1)))
-                    and all(close(getattr(pairs[1][1], k, None), v)
-                            for k, v in zip('xyz', (0, 0, 3))))
-        except TypeError:
-            return False
-    expect(call, got, expected, same)
-    none = function(spheres, _ray_of(s, (0, 10, -10), (0, 0, 1)))
-    expect('find_intersection_points(the same spheres, a ray that meets none)', none, '[]',
-           lambda a: isinstance(a, list) and a == [])
+    # Along z from -10: the first and third spheres are met, the second not,
+    # in the order of the list.
+    return [Ask('find_intersection_points([spheres at z 0, at x 5, at z 5], ray along z '
+                'from -10)',
+                lambda: s.call('collisions', 'find_intersection_points', _three_spheres(s),
+                               s.ray((0, 0, -10), (0, 0, 1))),
+                Pairs((('sphere 1', Xyz('Point', 0.0, 0.0, -1.0)),
+                       ('sphere 3', Xyz('Point', 0.0, 0.0, 3.0))))),
+            Ask('find_intersection_points(the same spheres, a ray that meets none)',
+                lambda: s.call('collisions', 'find_intersection_points', _three_spheres(s),
+                               s.ray((0, 10, -10), (0, 0, 1))),
+                Pairs(()))]
 
 
-@check('3', 'sphere_normal_at_point', 'data', 'collisions')
+@check('3', 'sphere_normal_at_point', ['collisions.sphere_normal_at_point'])
 def _sphere_normal_at_point(s):
-    function = s.get('collisions', 'sphere_normal_at_point')
-    expect_xyz('sphere_normal_at_point(sphere at (1, 2, 3) radius 2, Point(1, 2, 5))',
-               function(sphere(s, point(s, 1.0, 2.0, 3.0), 2.0), point(s, 1.0, 2.0, 5.0)),
-               'Vector', 0.0, 0.0, 1.0)
-    # (2, 3, 6) - (0, 0, 0) over its length 7
-    expect_xyz('sphere_normal_at_point(sphere at (0, 0, 0) radius 7, Point(2, 3, 6))',
-               function(sphere(s, point(s, 0.0, 0.0, 0.0), 7.0), point(s, 2.0, 3.0, 6.0)),
-               'Vector', 2 / 7, 3 / 7, 6 / 7)
+    def normal(center, radius, at):
+        return lambda: s.call('collisions', 'sphere_normal_at_point',
+                              s.sphere(s.point(*center), radius), s.point(*at))
+    return [Ask('sphere_normal_at_point(sphere at (1, 2, 3) radius 2, Point(1, 2, 5))',
+                normal((1.0, 2.0, 3.0), 2.0, (1.0, 2.0, 5.0)), Xyz('Vector', 0.0, 0.0, 1.0)),
+            # (2, 3, 6) - (0, 0, 0) over its length 7
+            Ask('sphere_normal_at_point(sphere at (0, 0, 0) radius 7, Point(2, 3, 6))',
+                normal((0.0, 0.0, 0.0), 7.0, (2.0, 3.0, 6.0)),
+                Xyz('Vector', 2 / 7, 3 / 7, 6 / 7))]
 
 
-# Parts D2-D4: the classes they add.
+# ---------------------------------------------------------------- Parts D2-D4: classes
 
-def _class_check(kind, args, names):
-    def run(s):
-        made_one = made(s, kind, *args)
-        expect_attributes('%s%r' % (kind, args), made_one, **dict(zip(names, args)))
-    return run
-
-
-check('D2', 'Color', 'data')(_class_check('Color', (0.25, 0.5, 1.0), 'rgb'))
-check('D2', 'Color.__eq__', 'data')(_eq_check(
-    'Color', _make_xyz('Color'), (0.25, 0.5, 1.0),
+check('D2', 'Color', ['data.Color.__init__'])(
+    _made_check('Color', (0.25, 0.5, 1.0), 'rgb'))
+check('D2', 'Color.__eq__', ['data.Color.__eq__'])(_eq_check(
+    'Color', _made('Color'), (0.25, 0.5, 1.0),
     [('r', (0.5, 0.5, 1.0)), ('g', (0.25, 0.75, 1.0)), ('b', (0.25, 0.5, 0.5))]))
-check('D3', 'Finish', 'data')(_class_check('Finish', (0.2, 0.4, 0.5, 0.05),
-                                           ('ambient', 'diffuse', 'specular', 'roughness')))
-check('D3', 'Finish.__eq__', 'data')(_eq_check(
-    'Finish', _make_xyz('Finish'), (0.2, 0.4, 0.5, 0.05),
+check('D3', 'Finish', ['data.Finish.__init__'])(
+    _made_check('Finish', (0.2, 0.4, 0.5, 0.05), ('ambient', 'diffuse', 'specular',
+                                                 'roughness')))
+check('D3', 'Finish.__eq__', ['data.Finish.__eq__'])(_eq_check(
+    'Finish', _made('Finish'), (0.2, 0.4, 0.5, 0.05),
     [('ambient', (0.3, 0.4, 0.5, 0.05)), ('diffuse', (0.2, 0.5, 0.5, 0.05)),
      ('specular', (0.2, 0.4, 0.6, 0.05)), ('roughness', (0.2, 0.4, 0.5, 0.06))]))
 
 
-@check('D4', 'Light', 'data')
+@check('D4', 'Light', ['data.Light.__init__'])
 def _light(s):
-    pt, color = point(s, -100.0, 100.0, -100.0), made(s, 'Color', 1.5, 1.5, 1.5)
-    expect_attributes('Light(Point(-100, 100, -100), Color(1.5, 1.5, 1.5))',
-                      made(s, 'Light', pt, color), pt=pt, color=color)
+    def make():
+        return s.make('Light', s.known(s.point(-100.0, 100.0, -100.0), 'pt'),
+                      s.known(s.color(1.5, 1.5, 1.5), 'color'))
+    return [Ask('Light(Point(-100, 100, -100), Color(1.5, 1.5, 1.5))', make,
+                Attributes((('pt', Given('pt', Xyz('Point', -100.0, 100.0, -100.0))),
+                            ('color', Given('color', Rgb(1.5, 1.5, 1.5))))))]
 
 
 def _make_light(s, at, color):
-    return made(s, 'Light', point(s, *at), made(s, 'Color', *color))
+    return s.make('Light', s.point(*at), s.color(*color))
 
 
-check('D4', 'Light.__eq__', 'data')(_eq_check(
+check('D4', 'Light.__eq__', ['data.Light.__eq__'])(_eq_check(
     'Light', _make_light, ((1.0, 2.0, 3.0), (1.5, 1.5, 1.5)),
     [('pt', ((1.0, 2.0, 3.5), (1.5, 1.5, 1.5))), ('color', ((1.0, 2.0, 3.0), (1.5, 1.0, 1.5)))]))
 
 
-# Parts D1-D5: cast_ray, with the final arguments (ray, spheres, ambient
-# colour, light, eye). The lit scene: a unit sphere at the origin seen
-# along z from the eye at (0, 0, -5): the hit is (0, 0, -1), N = <0, 0, -1>,
-# p_e = (0, 0, -1.01), and the light at p_e + <0, 3, -4>, so L_dir =
-# <0, 0.6, -0.8> and L_dot_N = 0.8.
+# ---------------------------------------------------------------- Parts D1-D5: cast_ray
+
+# cast_ray's final arguments: (ray, spheres, ambient colour, light, eye).
+# The lit scene: a unit sphere at the origin seen along z from the eye at
+# (0, 0, -5): the hit is (0, 0, -1), N = <0, 0, -1>, p_e = (0, 0, -1.01),
+# and the light at p_e + <0, 3, -4>, so L_dir = <0, 0.6, -0.8> and
+# L_dot_N = 0.8.
 EYE = (0.0, 0.0, -5.0)
 LIGHT_AT = (0.0, 3.0, -5.01)
 LIGHT_COLOR = (1.0, 1.5, 2.0)
 SURFACE = (0.5, 0.4, 0.2)
-
-
-def cast_one(s, spheres, finish=None, ambient=(1.0, 1.0, 1.0), light_at=LIGHT_AT):
-    """Return the student's cast_ray of the ray from EYE along z."""
-    light = made(s, 'Light', point(s, *light_at), made(s, 'Color', *LIGHT_COLOR))
-    return s.get('cast', 'cast_ray')(_ray_of(s, EYE, (0, 0, 1)), spheres,
-                                     made(s, 'Color', *ambient), light, point(s, *EYE))
-
-
-def lit_sphere(s, finish):
-    return sphere(s, point(s, 0.0, 0.0, 0.0), 1.0, SURFACE, finish)
-
-
-@check('D1', 'cast_ray: hit or miss', 'data', 'cast')
-def _cast_ray_hit(s):
-    black = sphere(s, point(s, 0.0, 0.0, 0.0), 1.0, (0.0, 0.0, 0.0), (0.2, 0.4, 0.0, 0.05))
-    expect_color('cast_ray(a ray that meets a black sphere, finish with specular 0)',
-                 cast_one(s, [black]), 0.0, 0.0, 0.0)
-    expect_color('cast_ray(a ray that meets no sphere)',
-                 cast_one(s, [sphere(s, point(s, 5.0, 0.0, 0.0), 1.0)]), 1.0, 1.0, 1.0)
-
-
-@check('D2', 'cast_ray: the nearest sphere', 'data', 'cast')
-def _cast_ray_nearest(s):
-    # Finish ambient 1, no diffuse or specular, white ambient light: the
-    # colour of the sphere met first, whatever the order of the list.
-    near = sphere(s, point(s, 0.0, 0.0, 0.0), 1.0, (1.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.05))
-    far = sphere(s, point(s, 0.0, 0.0, 4.0), 2.0, (0.0, 0.0, 1.0), (1.0, 0.0, 0.0, 0.05))
-    for order, spheres in (('near first', [near, far]), ('far first', [far, near])):
-        expect_color('cast_ray(two spheres in line, %s)' % order, cast_one(s, spheres),
-                     1.0, 0.0, 0.0)
-
-
-@check('D3', 'cast_ray: ambient', 'data', 'cast')
-def _cast_ray_ambient(s):
-    # colour x finish ambient x ambient light:
-    # (0.5 x 0.3 x 0.8, 0.4 x 0.3 x 1.0, 0.2 x 0.3 x 0.5)
-    expect_color('cast_ray(ambient 0.3, no diffuse, no specular, ambient light '
-                 '(0.8, 1, 0.5))',
-                 cast_one(s, [lit_sphere(s, (0.3, 0.0, 0.0, 0.05))], ambient=(0.8, 1.0, 0.5)),
-                 0.12, 0.12, 0.03)
-
-
+# A sphere halfway from p_e to the light, on the way to it.
+BETWEEN = ((0.0, 1.5, -3.01), 0.5)
 # Ambient 0.2 of SURFACE: (0.1, 0.08, 0.04); diffuse 0.5: L_dot_N 0.8 x
 # light x SURFACE x 0.5 = (0.2, 0.24, 0.16).
 AMBIENT_ONLY = (0.1, 0.08, 0.04)
 LIT = (0.3, 0.32, 0.2)
 
 
-@check('D4', 'cast_ray: diffuse', 'data', 'cast')
+def cast_one(s, spheres, ambient=(1.0, 1.0, 1.0), light_at=LIGHT_AT, eye=EYE):
+    """Return the student's cast_ray of the ray from eye along z."""
+    light = s.make('Light', s.point(*light_at), s.color(*LIGHT_COLOR))
+    return s.call('cast', 'cast_ray', s.ray(eye, (0, 0, 1)), spheres, s.color(*ambient),
+                  light, s.point(*eye))
+
+
+def lit_sphere(s, finish):
+    return s.sphere(s.point(0.0, 0.0, 0.0), 1.0, SURFACE, finish)
+
+
+# Each part's cast_ray builds on the one before it (a check names, in after,
+# the checks whose failure is likely its own cause).
+@check('D1', 'cast_ray: hit or miss', ['cast.cast_ray'])
+def _cast_ray_hit(s):
+    def black():
+        return [s.sphere(s.point(0.0, 0.0, 0.0), 1.0, (0.0, 0.0, 0.0), (0.2, 0.4, 0.0, 0.05))]
+    return [Ask('cast_ray(a ray that meets a black sphere, finish with specular 0)',
+                lambda: cast_one(s, black()), Rgb(0.0, 0.0, 0.0)),
+            Ask('cast_ray(a ray that meets no sphere)',
+                lambda: cast_one(s, [s.sphere(s.point(5.0, 0.0, 0.0), 1.0)]),
+                Rgb(1.0, 1.0, 1.0))]
+
+
+@check('D2', 'cast_ray: the nearest sphere', ['cast.cast_ray'], after=('cast_ray: hit or miss',))
+def _cast_ray_nearest(s):
+    # Finish ambient 1, no diffuse or specular, white ambient light: the
+    # colour of the sphere met first, whatever the order of the list.
+    def spheres(near_first):
+        near = s.sphere(s.point(0.0, 0.0, 0.0), 1.0, (1.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.05))
+        far = s.sphere(s.point(0.0, 0.0, 4.0), 2.0, (0.0, 0.0, 1.0), (1.0, 0.0, 0.0, 0.05))
+        return [near, far] if near_first else [far, near]
+    return [Ask('cast_ray(two spheres in line, %s)' % order,
+                lambda first=first: cast_one(s, spheres(first)), Rgb(1.0, 0.0, 0.0))
+            for order, first in (('near first', True), ('far first', False))]
+
+
+@check('D3', 'cast_ray: ambient', ['cast.cast_ray'], after=('cast_ray: the nearest sphere',))
+def _cast_ray_ambient(s):
+    # colour x finish ambient x ambient light:
+    # (0.5 x 0.3 x 0.8, 0.4 x 0.3 x 1.0, 0.2 x 0.3 x 0.5)
+    return [Ask('cast_ray(ambient 0.3, no diffuse, no specular, ambient light (0.8, 1, 0.5))',
+                lambda: cast_one(s, [lit_sphere(s, (0.3, 0.0, 0.0, 0.05))],
+                                 ambient=(0.8, 1.0, 0.5)),
+                Rgb(0.12, 0.12, 0.03))]
+
+
+# A light just behind the surface's edge: from p_e along <0, 99.5, 10>,
+# whose length is 100.00125, so L_dot_N = -10 / 100.00125, about -0.1. A
+# shadow ray from p_e (1.01 from the centre) meets the sphere only where
+# |L_dot_N| >= sqrt(1.01 ** 2 - 1) / 1.01 = 0.14: this one leaves it, and
+# only the test of L_dot_N keeps the light from adding a negative diffuse.
+JUST_BEHIND_AT = (0.0, 99.5, 8.99)
+
+
+@check('D4', 'cast_ray: diffuse', ['cast.cast_ray'], after=('cast_ray: ambient',))
 def _cast_ray_diffuse(s):
-    expect_color('cast_ray(L_dot_N 0.8, diffuse 0.5, light (1, 1.5, 2))',
-                 cast_one(s, [lit_sphere(s, (0.2, 0.5, 0.0, 0.05))]), *LIT)
-    expect_color('cast_ray(the light behind the surface: L_dot_N -1)',
-                 cast_one(s, [lit_sphere(s, (0.2, 0.5, 0.0, 0.05))], light_at=(0.0, 0.0, 5.0)),
-                 *AMBIENT_ONLY)
-
-
-@check('D4', 'cast_ray: shadow', 'data', 'cast')
-def _cast_ray_shadow(s):
     finish = (0.2, 0.5, 0.0, 0.05)
+    return [Ask('cast_ray(L_dot_N 0.8, diffuse 0.5, light (1, 1.5, 2))',
+                lambda: cast_one(s, [lit_sphere(s, finish)]), Rgb(*LIT)),
+            Ask('cast_ray(the light behind the surface: L_dot_N -1)',
+                lambda: cast_one(s, [lit_sphere(s, finish)], light_at=(0.0, 0.0, 5.0)),
+                Rgb(*AMBIENT_ONLY)),
+            Ask('cast_ray(the light just behind the edge: L_dot_N -0.1, no sphere between)',
+                lambda: cast_one(s, [lit_sphere(s, finish)], light_at=JUST_BEHIND_AT),
+                Rgb(*AMBIENT_ONLY))]
+
+
+@check('D4', 'cast_ray: shadow', ['cast.cast_ray'], after=('cast_ray: diffuse',))
+def _cast_ray_shadow(s):
     # A sphere halfway from p_e to the light blocks it; one as far again
-    # beyond the light does not.
-    between = sphere(s, point(s, 0.0, 1.5, -3.01), 0.5)
-    beyond = sphere(s, point(s, 0.0, 6.0, -9.01), 0.5)
-    expect_color('cast_ray(a sphere between p_e and the light)',
-                 cast_one(s, [lit_sphere(s, finish), between]), *AMBIENT_ONLY)
-    expect_color('cast_ray(a sphere beyond the light)',
-                 cast_one(s, [lit_sphere(s, finish), beyond]), *LIT)
+    # beyond the light does not. Specular 0: only the diffuse term shows.
+    finish = (0.2, 0.5, 0.0, 0.05)
+    return [Ask('cast_ray(a sphere between p_e and the light)',
+                lambda: cast_one(s, [lit_sphere(s, finish), s.sphere(s.point(*BETWEEN[0]),
+                                                                     BETWEEN[1])]),
+                Rgb(*AMBIENT_ONLY)),
+            Ask('cast_ray(a sphere beyond the light)',
+                lambda: cast_one(s, [lit_sphere(s, finish),
+                                     s.sphere(s.point(0.0, 6.0, -9.01), 0.5)]),
+                Rgb(*LIT))]
 
 
-@check('D5', 'cast_ray: specular', 'data', 'cast')
+@check('D5', 'cast_ray: specular', ['cast.cast_ray'], after=('cast_ray: diffuse',))
 def _cast_ray_specular(s):
     # R = L_dir - 2 L_dot_N N = <0, 0.6, 0.8>; V_dir = <0, 0, 1>; intensity
     # 0.8, to the power 1 / 0.5: 0.64; light x 0.5 x 0.64 = (0.32, 0.48,
     # 0.64), on top of LIT.
-    expect_color('cast_ray(specular 0.5, roughness 0.5, R . V_dir = 0.8)',
-                 cast_one(s, [lit_sphere(s, (0.2, 0.5, 0.5, 0.5))]), 0.62, 0.8, 0.84)
+    return [Ask('cast_ray(specular 0.5, roughness 0.5, R . V_dir = 0.8)',
+                lambda: cast_one(s, [lit_sphere(s, (0.2, 0.5, 0.5, 0.5))]),
+                Rgb(0.62, 0.8, 0.84))]
 
 
-# cast_all_rays on each part's scene at Part 5's small view, against the
-# course's own images.
+# The eye and light of a point whose light is just behind its surface while
+# the light's reflection still points at the eye: the ray along z at y =
+# 0.6 meets the unit sphere at (0, 0.6, -0.8), N = <0, 0.6, -0.8>, p_e =
+# (0, 0.606, -0.808); the light lies along <0, 73.6, 67.7> from p_e, of
+# length 100.00125 (-0.1 N + 0.995 T, T = <0, 0.8, 0.6>): L_dot_N = (44.16 -
+# 54.16) / 100.00125, about -0.1, so that the shadow ray leaves the sphere
+# (see JUST_BEHIND_AT); V_dir is <0, 0.0012, 1> within 1e-6, so R . V_dir =
+# L . V_dir - 2 L_dot_N (N . V_dir) = 0.677 - 0.16 = 0.517 > 0.
+BEHIND_EYE = (0.0, 0.6, -5.8)
+BEHIND_LIGHT_AT = (0.0, 74.206, 66.892)
 
-def part_spheres(s, samples, part):
-    """Return the student's Spheres of samples/casting_test/partN.in."""
-    spheres = []
-    for line in read_reference(samples, 'casting_test', 'part%d.in' % part).splitlines():
-        x, y, z, radius, r, g, b, ambient, diffuse, specular, roughness = map(float,
-                                                                              line.split())
-        spheres.append(sphere(s, point(s, x, y, z), radius, (r, g, b),
-                              (ambient, diffuse, specular, roughness)))
-    return spheres
+
+@check('D5', 'cast_ray: no highlight where unlit', ['cast.cast_ray'],
+       after=('cast_ray: shadow', 'cast_ray: diffuse'))
+def _cast_ray_no_highlight(s):
+    # Part 4: an obscured light, or one behind the surface, "does not
+    # contribute to the color of this point"; the highlight is part 5's
+    # share of the light. Diffuse 0: only a highlight can show. A highlight
+    # there would add light x 0.5 x 0.8 ** 2 = (0.32, 0.48, 0.64) and light
+    # x 0.5 x 0.517 ** 2, some (0.13, 0.2, 0.27).
+    finish = (0.2, 0.0, 0.5, 0.5)
+    return [Ask('cast_ray(specular 0.5, a sphere between p_e and the light)',
+                lambda: cast_one(s, [lit_sphere(s, finish), s.sphere(s.point(*BETWEEN[0]),
+                                                                     BETWEEN[1])]),
+                Rgb(*AMBIENT_ONLY)),
+            Ask('cast_ray(specular 0.5, the light behind the surface, its reflection towards '
+                'the eye)',
+                lambda: cast_one(s, [lit_sphere(s, finish)], light_at=BEHIND_LIGHT_AT,
+                                 eye=BEHIND_EYE),
+                Rgb(*AMBIENT_ONLY))]
+
+
+# ---------------------------------------------------------------- cast_all_rays
+
+def part_scene(part):
+    """Return the samples' name of Part part's scene (11 numbers a line)."""
+    return 'casting_test/part%d.in' % part
 
 
 def _cast_all_rays_check(part):
-    def run(s, samples):
-        spheres = part_spheres(s, samples, part)
-        light = made(s, 'Light', point(s, -100.0, 100.0, -100.0),
-                     made(s, 'Color', 1.5, 1.5, 1.5))
-        function = s.get('cast', 'cast_all_rays')
-        captured = io.StringIO()
-        saved, sys.stdout = sys.stdout, captured
-        try:
-            function(*SMALL_VIEW, point(s, 0.0, 0.0, -14.0), spheres,
-                     made(s, 'Color', 1.0, 1.0, 1.0), light)
-        finally:
-            sys.stdout = saved
-        text = captured.getvalue()
-        if not text.lstrip().startswith('P3'):  # the header left to the caller
-            text = 'P3\n20 20\n255\n' + text
-        return judge_image(text, samples, os.path.join('casting_test', 'part%d_small.ppm' % part),
-                           20, 20, 'cast_all_rays(Part %d\'s scene, the small view): ' % part)
-    run.takes_samples = True
-    return run
+    """The check of cast_all_rays on Part part's scene at the small view
+    against the course's own image (the scene's lines, one sphere each,
+    come from the samples through s.scene)."""
+    def ask(s):
+        def run():
+            return s.printed('cast', 'cast_all_rays', *SMALL_VIEW, s.point(*DEFAULT_EYE),
+                             s.scene(part_scene(part)), s.color(*DEFAULT_AMBIENT),
+                             s.make('Light', s.point(*DEFAULT_LIGHT[0]),
+                                    s.color(*DEFAULT_LIGHT[1])))
+        return [Ask("cast_all_rays(Part %d's scene, the small view)" % part, run,
+                    Image('casting_test/part%d_small.ppm' % part, 20, 20))]
+    return ask
 
 
-class ImageFailed(Failed):
-    """An image check that failed, with the image made, the name of the
-    reference (for a difference picture) and the (column, row) of the first
-    differing pixels (none where the image could not be read)."""
-
-    def __init__(self, message, image, reference, first=()):
-        super().__init__(message)
-        self.image, self.reference, self.first = image, reference, list(first)
-
-
-def judge_image(text, samples, reference, width, height, said=''):
-    """Return (text, reference, no differing pixels) when the P3 text made
-    is the reference of the samples, within one level; else raise
-    ImageFailed: said, then what differs."""
-    expected = p3_pixels(read_reference(samples, reference), width, height)
-    try:
-        compare_images(p3_pixels(text, width, height), expected, width)
-    except Failed as failed:
-        raise ImageFailed(said + str(failed), text, reference,
-                          getattr(failed, 'first', ())) from None
-    return text, reference, []
-
-
+# Each part's image builds on the one before: an image that fails where the
+# one before fails too depends on it.
 for _part in range(1, 6):
-    check('D%d' % _part, 'cast_all_rays: Part %d, small view' % _part,
-          'data', 'cast')(_cast_all_rays_check(_part))
-
-
-def run_check(check, student, samples):
-    """Return (verdict, detail, image) of a function check on student: the
-    verdict one of VERDICTS, the detail one line, image (for an image
-    check: the P3 text made, the reference's name and the (column, row) of
-    the first pixels that differ) or None."""
-    try:
-        if getattr(check.run, 'takes_samples', False):
-            made_image = check.run(student, samples)
-        else:
-            made_image = check.run(student)
-        return 'pass', '', made_image
-    except ImageFailed as failed:
-        return 'fail', str(failed), (failed.image, failed.reference, failed.first)
-    except Failed as failed:
-        return 'fail', str(failed), None
-    except Missing as missing:
-        return 'missing', str(missing), None
-    except Unavailable as unavailable:
-        return 'error', str(unavailable), None
-    except TimedOut:
-        raise
-    except RecursionError as error:
-        return 'error', last_line(error), None
-    except BaseException as error:  # SystemExit, MemoryError, anything
-        if isinstance(error, KeyboardInterrupt):
-            raise
-        return 'error', last_line(error), None
-
-
-VERDICTS = ('pass', 'fail', 'error', 'missing', 'timed out')
+    check('D%d' % _part, 'cast_all_rays: Part %d, small view' % _part, ['cast.cast_all_rays'],
+          after=('cast_all_rays: Part %d, small view' % (_part - 1),) if _part > 1 else ()
+          )(_cast_all_rays_check(_part))
 
 
 # ---------------------------------------------------------------- the programs
@@ -751,126 +566,58 @@ VERDICTS = ('pass', 'fail', 'error', 'missing', 'timed out')
 PROGRAMS = []
 
 
-def program(name, program_file, *args):
-    """Register the decorated judge of a program check (part E)."""
-    def register(judge):
-        PROGRAMS.append(ProgramCheck('E', name, program_file, args, judge))
-        return judge
-    return register
+def program(name, program_file, args, expected, after=()):
+    """Register a program check of part E."""
+    PROGRAMS.append(Program('E', name, program_file, tuple(args), expected, tuple(after)))
 
 
-# What a program left: its exit code, standard output and error (text), and
-# the bytes of image.ppm in its directory (None when it wrote none).
-Result = collections.namedtuple('Result', 'code stdout stderr image')
+def _flag_words(eye=True, view=True, light=True, ambient=True):
+    """Return the words of ray_caster.py's flags with the defaults' values
+    (view: Part 5's small one), leaving out those asked to be left out."""
+    words = []
+    if eye:
+        words += ['-eye', '0', '0', '-14']
+    if view:
+        words += ['-view'] + list(SMALL_VIEW_WORDS)
+    if light:
+        words += ['-light', '-100', '100', '-100', '1.5', '1.5', '1.5']
+    if ambient:
+        words += ['-ambient', '1', '1', '1']
+    return words
 
 
-class Raised(Exception):
-    """A program ended in a traceback: the message is its last line."""
+PART5 = 'samples/' + part_scene(5)
+PART5_SMALL = ProgramImage('casting_test/part5_small.ppm', 20, 20, False)
+EVERY_FLAG = 'ray_caster.py: Part 5, every flag given'
 
-
-def no_traceback(result):
-    """Raise Raised when the program ended in a traceback."""
-    if 'Traceback (most recent call last)' in result.stderr:
-        lines = result.stderr.strip().splitlines()
-        raise Raised('it raised %s' % lines[-1].strip())
-
-
-def expect_image(result, samples, reference, width, height, text=None):
-    """Judge image.ppm (or text) against a reference of the samples."""
-    no_traceback(result)
-    made_text = text
-    if made_text is None:
-        if result.image is None:
-            raise Failed('it wrote no image.ppm')
-        made_text = result.image.decode('latin-1')
-    return judge_image(made_text, samples, reference, width, height)
-
-
-@program('casting_test.py prints Part 5', 'casting_test.py')
-def _casting_test(result, samples):
-    return expect_image(result, samples, os.path.join('casting_test', 'part5.ppm'), 512, 384,
-                        text=result.stdout)
-
-
-@program('ray_caster.py: Part 5, small view', 'ray_caster.py',
-         'samples/casting_test/part5.in', '-view', *SMALL_VIEW_WORDS)
-def _part5_small(result, samples):
-    return expect_image(result, samples, os.path.join('casting_test', 'part5_small.ppm'),
-                        20, 20)
-
-
-@program('ray_caster.py: sphere.in at 64x48', 'ray_caster.py',
-         'samples/sphere.in', '-view', '-10', '10', '-7.5', '7.5', '64', '48')
-def _sphere_small(result, samples):
-    return expect_image(result, samples, os.path.join('grading', 'sphere_64x48.ppm'), 64, 48)
-
-
-@program('ray_caster.py: flags in another order', 'ray_caster.py',
-         'samples/sphere.in', '-ambient', '0.2', '1.0', '0.2', '-eye', '0', '0', '-14',
+program('casting_test.py prints Part 5', 'casting_test.py', [],
+        ProgramImage('casting_test/part5.ppm', 512, 384, True))
+program(EVERY_FLAG, 'ray_caster.py', [PART5] + _flag_words(), PART5_SMALL)
+program('ray_caster.py: the default eye', 'ray_caster.py',
+        [PART5] + _flag_words(eye=False), PART5_SMALL, after=(EVERY_FLAG,))
+program('ray_caster.py: the default light', 'ray_caster.py',
+        [PART5] + _flag_words(light=False), PART5_SMALL, after=(EVERY_FLAG,))
+program('ray_caster.py: the default ambient', 'ray_caster.py',
+        [PART5] + _flag_words(ambient=False), PART5_SMALL, after=(EVERY_FLAG,))
+program('ray_caster.py: the default view', 'ray_caster.py',
+        [PART5] + _flag_words(view=False),
+        ProgramImage('casting_test/part5.ppm', 512, 384, False), after=(EVERY_FLAG,))
+program('ray_caster.py: flags in another order', 'ray_caster.py',
+        ['samples/sphere.in', '-ambient', '0.2', '1.0', '0.2', '-eye', '0', '0', '-14',
          '-view', '-10', '10', '-7.5', '7.5', '64', '48',
-         '-light', '-100', '100', '-100', '0.8', '1.5', '0.8')
-def _flags_in_order(result, samples):
-    return expect_image(result, samples,
-                        os.path.join('grading', 'sphere_light_ambient_64x48.ppm'), 64, 48)
-
-
-MALFORMED = re.compile(r'malformed\s+sphere\s+on\s+line\s+(\d+)\s*\.\.\.\s*skipping')
-
-
-@program('ray_caster.py: malformed lines', 'ray_caster.py',
-         'samples/malformed.in', '-view', '-10', '10', '-7.5', '7.5', '64', '48')
-def _malformed(result, samples):
-    no_traceback(result)
-    expected = [int(n) for n in MALFORMED.findall(read_reference(samples, 'malformed.expected'))]
-    said = result.stdout + '\n' + result.stderr
-    found = [int(n) for n in MALFORMED.findall(said)]
-    if found != expected:
-        raise Failed('expected %s, got %s' % (
-            ', '.join('"malformed sphere on line %d ... skipping"' % n for n in expected),
-            ', '.join('"malformed sphere on line %d ... skipping"' % n for n in found)
-            or _first_words(said)))
-    # The two good lines are sphere.in's spheres.
-    return expect_image(result, samples, os.path.join('grading', 'sphere_64x48.ppm'), 64, 48)
-
-
-@program('ray_caster.py: no arguments', 'ray_caster.py')
-def _no_arguments(result, samples):
-    no_traceback(result)
-    said = ' '.join((result.stdout + ' ' + result.stderr).split())
-    if not said.startswith(USAGE) and (' ' + USAGE) not in said:
-        raise Failed('expected the usage line "%s", got %s' % (USAGE, _first_words(said)))
-
-
-@program('ray_caster.py: a scene file not there', 'ray_caster.py',
-         'no_such_scene.in')
-def _no_such_file(result, samples):
-    no_traceback(result)
-    if not (result.stdout + result.stderr).strip():
-        raise Failed('expected a message that the file cannot be read, got nothing')
-    if result.image is not None:
-        raise Failed('expected the program to stop, but it wrote image.ppm')
-
-
-def _first_words(text, count=12):
-    """Return the start of what a program said, quoted, or 'nothing'."""
-    words = text.split()
-    if not words:
-        return 'nothing'
-    return '"%s%s"' % (' '.join(words[:count]), ' ...' if len(words) > count else '')
-
-
-def judge_program(check, result, samples):
-    """Return (verdict, detail, image) of a program check's result (see
-    run_check)."""
-    try:
-        made_image = check.judge(result, samples)
-        return 'pass', '', made_image
-    except ImageFailed as failed:
-        return 'fail', str(failed), (failed.image, failed.reference, failed.first)
-    except Failed as failed:
-        return 'fail', str(failed), None
-    except Raised as raised:
-        return 'error', str(raised), None
+         '-light', '-100', '100', '-100', '0.8', '1.5', '0.8'],
+        ProgramImage('grading/sphere_light_ambient_64x48.ppm', 64, 48, False),
+        after=(EVERY_FLAG,))
+# samples/malformed.in: the assignment's example of a file with bad lines,
+# whose two good lines are sphere.in's spheres.
+program('ray_caster.py: malformed lines', 'ray_caster.py',
+        ['samples/malformed.in', '-view', '-10', '10', '-7.5', '7.5', '64', '48'],
+        MalformedLines((1, 3, 4, 6, 7), ProgramImage('grading/sphere_64x48.ppm', 64, 48,
+                                                     False)), after=(EVERY_FLAG,))
+program('ray_caster.py: no arguments', 'ray_caster.py', [],
+        UsageLine(('-eye', '-view', '-light', '-ambient')))
+program('ray_caster.py: a scene file not there', 'ray_caster.py', ['no_such_scene.in'],
+        Refusal('no_such_scene.in'))
 
 
 def all_checks():
@@ -879,78 +626,9 @@ def all_checks():
     return sorted(CHECKS + PROGRAMS, key=lambda c: PARTS.index(c.part))
 
 
-# ---------------------------------------------------------------- one check's process
-
-def child_main(argv):
-    """Run one function check in this process and write its verdict as
-    JSON to a file: argv is the student's directory, the check's index in
-    all_checks(), the samples directory, the file for the verdict, the
-    CPU seconds and the bytes of memory and of a file it may use."""
-    directory, index, samples, out, seconds, memory, file_size = argv
-    sys.path[0] = directory  # the student's modules, not this project's
-    with open(out, 'w') as verdict_file:
-        _limit(int(seconds), int(memory), int(file_size))
-        if hasattr(signal, 'SIGXCPU'):
-            signal.signal(signal.SIGXCPU, _timed_out)
-        sys.stdout, sys.stderr = io.StringIO(), io.StringIO()
-        check = all_checks()[int(index)]
-        try:
-            verdict, detail, image = run_check(check, Student(directory), samples)
-        except TimedOut as timed_out:
-            verdict, detail, image = 'timed out', 'over %s s of CPU time%s' % (
-                seconds, timed_out.args[0] if timed_out.args else ''), None
-        json.dump({'verdict': verdict, 'detail': detail,
-                   'image': image and list(image)}, verdict_file)
-        verdict_file.flush()
-    os._exit(0)  # no exit handlers of the student's code
-
-
-def _timed_out(signum, frame):
-    """SIGXCPU: the CPU time is used up; say where the student's code was."""
-    where = ''
-    while frame is not None:
-        name = os.path.basename(frame.f_code.co_filename)
-        if name != os.path.basename(__file__):
-            where = ', in %s line %d (%s)' % (name, frame.f_lineno, frame.f_code.co_name)
-            break
-        frame = frame.f_back
-    raise TimedOut(where)
-
-
-def _limit(seconds, memory, file_size):
-    """Limit this process's CPU seconds (SIGXCPU, then SIGKILL a second
-    later), its memory and the size of a file it writes, where the
-    platform can, and let every signal through (grade.py's threads that
-    start checks hold some back)."""
-    if hasattr(signal, 'pthread_sigmask'):
-        signal.pthread_sigmask(signal.SIG_SETMASK, [])
-    try:
-        import resource
-    except ImportError:  # no such limits here: grade.py's wall clock still holds
-        return
-    for kind, value, hard in ((resource.RLIMIT_CPU, seconds, seconds + 1),
-                              (getattr(resource, 'RLIMIT_AS', None), memory, memory),
-                              (resource.RLIMIT_FSIZE, file_size, file_size)):
-        if kind is None:
-            continue
-        try:
-            resource.setrlimit(kind, (value, hard))
-        except (ValueError, OSError):
-            pass  # a limit above the hard one already set: keep that one
-
-
-def exec_main(argv):
-    """Limit this process (CPU seconds, memory, file size) and become the
-    program argv[3:] (a program check: its limits hold across exec)."""
-    seconds, memory, file_size = (int(word) for word in argv[:3])
-    _limit(seconds, memory, file_size)
-    os.execv(argv[3], argv[3:])
-
-
-if __name__ == '__main__':
-    if sys.argv[1:2] == ['--check']:
-        child_main(sys.argv[2:])
-    elif sys.argv[1:2] == ['--exec']:
-        exec_main(sys.argv[2:])
-    else:
-        sys.exit('contract.py is run by grade.py: python -m classroom.grade STUDENT_DIR')
+def check_named(name):
+    """Return the check called name; raise KeyError when there is none."""
+    for found in all_checks():
+        if found.name == name:
+            return found
+    raise KeyError(name)

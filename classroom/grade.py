@@ -1,170 +1,276 @@
 """Check a student's implementation of the assignment, or a whole class.
 
     python -m classroom.grade STUDENT_DIR [-o DIR] [-t SECONDS] [-j N] [--memory MB]
+                              [--points FILE]
     python -m classroom.grade CLASS_DIR [-o DIR] ...   (a folder of student folders)
+    python -m classroom.grade --gradescope-bundle FILE.zip [--points FILE]
+                              [--hidden-visibility WHEN]
 
-A student's directory holds some of the assignment's files (data.py,
+A student's folder holds some of the assignment's files (data.py,
 utility.py, vector_math.py, collisions.py, cast.py, commandline.py,
-ray_caster.py, casting_test.py). Each check of contract.py (the
-assignment's contract, the very checks the project's own tests run on the
-project) runs in a process of its own, with a time limit in CPU seconds, a
-memory cap and a file size cap where the platform has them, in a
-temporary copy of the directory: nothing outside the copy is written by
-the grader's doing, and a broken file costs only the checks that need it.
-The student's code runs with the user's permissions, as any program does.
+ray_caster.py, casting_test.py), or one folder inside it does. Each check
+of the assignment's contract (contract.py: the very checks the project's
+own tests run on the project) runs in a process of its own, in an empty
+folder beside a temporary copy of the student's files, with a CPU time
+limit, a memory cap and a file size cap where the platform has them; the
+process only answers, and the grader decides each verdict in its own
+process. A broken file costs only the checks that need it.
 
-The report is a table by the assignment's parts: pass, fail (what was
-called, what was expected, what came back), error (the exception's last
-line), missing, or timed out; for an image, the pixels that differ, the
-largest difference and the first differing pixels, each with the command
-that explains how this project makes it; -o DIR writes a picture of where
-each image differs. A class folder is graded several checks at a time on
-every core, with a report for each student and a CSV gradebook in DIR
-(grades by default).
+The report leads with what to fix first, each root cause once, then has a
+line a check by the assignment's parts: pass, FAIL (what was called, what
+was expected, what came back), ERROR (the exception's last line and
+where), MISSING, or TIMED OUT; a check that fails through another says
+what it depends on. An image that differs names the pixels that differ
+most, each with the command that explains how this project makes it;
+-o DIR writes the student's image and a picture of where it differs. A
+class folder is graded several checks at a time on every core, with a
+report for each student, their pictures, a CSV gradebook and a class page
+(index.html) in DIR (grades by default).
+
+--gradescope-bundle writes the zip a Gradescope programming assignment
+takes as its autograder; Gradescope runs it as python -m classroom.grade
+--gradescope, which grades $AUTOGRADER_ROOT/submission (/autograder by
+default) and writes results/results.json there.
 
 Exit codes: 0 every check passes, 1 some check does not, 2 the grader
-could not run (no such directory, no assignment files, a bad flag, an
+could not run (no such folder, no assignment files, a bad flag, an
 output it cannot write), 129 hung up, 130 interrupted, 143 terminated:
 after each of these no check's process is left running and no temporary
 copy is left behind.
 """
 
+import collections
 import concurrent.futures
 import contextlib
-import csv
-import io
-import json
 import os
+import re
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
-import threading
 
 from engine import image, processes
+from engine.messages import Voice
 
-from . import contract
-from commandline import shown
+from . import classpage, contract, pictures, report, sandbox
+from .gradebook import Points, PointsError, write_gradebook
+from .judge import Outcome, judge, wall_seconds
+from .reference import References
+from .text import file_name, name_shown, one_line
 
 # The project's folder (this module's parent's parent): its samples/ and
 # its ray_caster.py, which the explain commands name.
-HERE = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+HERE = sandbox.ROOT
 SAMPLES = os.path.join(HERE, 'samples')
-CONTRACT = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'contract.py')
 
-USAGE = ('usage: python -m classroom.grade STUDENT_DIR|CLASS_DIR [-o DIR] [-t SECONDS] [-j N] '
-         '[--memory MB]')
-EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+USAGE = ('usage: python -m classroom.grade STUDENT_DIR|CLASS_DIR [-o DIR] [-t SECONDS] '
+         '[-j N] [--memory MB] [--points FILE]\n'
+         '       python -m classroom.grade --gradescope-bundle FILE.zip [--points FILE] '
+         '[--hidden-visibility WHEN]')
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 # Each function check may use this many CPU seconds (-t); a program check
-# (a whole render) PROGRAM_FACTOR times as many. The wall clock allows
-# WALL_FACTOR times the CPU time and WALL_SPARE seconds more, for a check
-# that waits instead of computing.
+# (a whole render) PROGRAM_FACTOR times as many.
 TIME_LIMIT = 5
 PROGRAM_FACTOR = 12
-WALL_FACTOR, WALL_SPARE = 4, 10
 MEMORY_MB = 1024
 # The largest file a check may write (the assignment's own ulimit -f
-# advice), and the most of its output the grader reads.
+# advice), and the processes a check's user may have beyond those it has.
 FILE_SIZE = 64 << 20
-READ_MOST = 8 << 20
-# A student's file larger than this is not copied (it cannot be code).
+PROCESS_MARGIN = 256
+# A student's file larger than this is not copied (it cannot be code);
+# packages beside a student's files are copied this many levels deep, and
+# the assignment's files are looked for this many folders down.
 COPY_MOST = 16 << 20
-# Packages beside a student's files are copied this many levels deep.
 PACKAGE_DEPTH = 3
-
-PART_TITLES = {'1': 'the data classes', '2': 'equality and the vector functions',
-               '3': 'collisions', 'D1': 'casting: hit or miss', 'D2': 'colour',
-               'D3': 'ambient light', 'D4': 'diffuse light and shadows',
-               'D5': 'specular light', 'E': 'the programs'}
+FOLDER_DEPTH = 2
+# The flags that take a whole number: (option, least, most).
+NUMBER_FLAGS = {'-t': ('time_limit', 1, 86400), '--time-limit': ('time_limit', 1, 86400),
+                '-j': ('jobs', 1, 256), '--memory': ('memory_mb', 64, 1 << 40)}
+VISIBILITIES = ('hidden', 'after_due_date', 'after_published', 'visible')
+# Folders of a class that are nobody's work.
+_NOT_STUDENTS = re.compile(r'^(\.|__MACOSX$|__pycache__$)')
 
 
 class UsageError(ValueError):
-    """The command line cannot be used."""
-
-
-class HelpAsked(Exception):
-    """-h or --help: the help goes to standard output."""
+    """The command line cannot be used: the message says why."""
 
 
 class Options:
     """What the command line asks for."""
 
     def __init__(self):
-        self.path = None
-        self.output = None
-        self.time_limit = TIME_LIMIT
-        self.jobs = os.cpu_count() or 1
-        self.memory_mb = MEMORY_MB
+        self.path = self.output = self.points_file = self.bundle = None
+        self.gradescope = self.help = False
+        self.time_limit, self.memory_mb = TIME_LIMIT, MEMORY_MB
+        self.jobs = processes.available_cores()
+        self.hidden_visibility = 'after_due_date'
+        self.points = Points()
 
 
 def parse_arguments(argv):
     """Return the Options of argv; raise UsageError when it names no
-    directory or a flag's value is not a positive whole number."""
+    folder, a flag lacks its value, or a value is not one the flag takes."""
     options, words = Options(), list(argv)
-    numbers = {'-t': 'time_limit', '--time-limit': 'time_limit', '-j': 'jobs',
-               '--memory': 'memory_mb'}
     while words:
         word = words.pop(0)
         if word in ('-h', '--help'):
-            raise HelpAsked()
-        if word == '-o' or word in numbers:
+            options.help = True
+        elif word == '--gradescope':
+            options.gradescope = True
+        elif word in ('-o', '--points', '--gradescope-bundle', '--hidden-visibility') \
+                or word in NUMBER_FLAGS:
             if not words:
-                raise UsageError('%s needs a value\n%s' % (word, USAGE))
-            value = words.pop(0)
-            if word == '-o':
-                options.output = value
-                continue
-            if not value.isdigit() or int(value) < 1:
-                raise UsageError('%s takes a whole number from 1, not %s\n%s'
-                                 % (word, shown(value), USAGE))
-            setattr(options, numbers[word], int(value))
+                raise UsageError('%s needs a value' % word)
+            _take_value(options, word, words.pop(0))
         elif word.startswith('-') or options.path is not None:
-            raise UsageError('unknown argument %s\n%s' % (shown(word), USAGE))
+            raise UsageError('unknown argument %s' % name_shown(word))
         else:
             options.path = word
-    if options.path is None:
-        raise UsageError(USAGE)
+    if options.points_file is not None:
+        try:
+            options.points = Points.read(options.points_file)
+        except OSError as error:
+            raise UsageError('cannot read %s: %s' % (name_shown(options.points_file),
+                                                     error.strerror or error))
+        except (PointsError, UnicodeDecodeError) as error:
+            raise UsageError(one_line(error))
+    if options.path is None and not (options.help or options.gradescope or options.bundle):
+        raise UsageError('')
     return options
+
+
+def _take_value(options, flag, value):
+    """Set the option flag takes to value; raise UsageError when it is not
+    one flag takes."""
+    if flag == '-o':
+        options.output = value
+    elif flag == '--points':
+        options.points_file = value
+    elif flag == '--gradescope-bundle':
+        options.bundle = value
+    elif flag == '--hidden-visibility':
+        if value not in VISIBILITIES:
+            raise UsageError('--hidden-visibility takes one of %s, not %s'
+                             % (', '.join(VISIBILITIES), name_shown(value)))
+        options.hidden_visibility = value
+    else:
+        name, least, most = NUMBER_FLAGS[flag]
+        if not re.fullmatch(r'[0-9]{1,20}', value) or not least <= int(value) <= most:
+            raise UsageError('%s takes a whole number from %d to %d, not %s'
+                             % (flag, least, most, name_shown(value)))
+        setattr(options, name, int(value))
 
 
 # ---------------------------------------------------------------- the students
 
-def students_in(path):
-    """Return [(name, directory)] to grade: path itself when it holds an
-    assignment file, else each of its subdirectories that holds one (a
-    class); raise UsageError when there is none."""
+# A student to grade: the name (their folder's), their folder, the folder
+# that holds the assignment's files (None when there is none to grade), and
+# a note saying why not, or where the files were found.
+Entry = collections.namedtuple('Entry', 'name folder files note')
+
+
+def students_in(path, output=None):
+    """Return (the Entries to grade, whether path is a class): path itself
+    when it holds an assignment file, else each folder in it, skipping the
+    output folder and hidden ones; raise UsageError when there is none."""
     if not os.path.isdir(path):
-        raise UsageError('%s is not a directory' % shown(path))
+        raise UsageError('%s is not a folder' % name_shown(path))
     if _holds_assignment(path):
-        return [(os.path.basename(os.path.abspath(path)), path)]
-    class_list = sorted((name, os.path.join(path, name)) for name in os.listdir(path)
-                        if os.path.isdir(os.path.join(path, name))
-                        and _holds_assignment(os.path.join(path, name)))
-    if not class_list:
-        raise UsageError('%s holds none of the assignment\'s files (%s), nor folders '
-                         'that do' % (shown(path), ', '.join(contract.FILES)))
-    return class_list
+        return [Entry(os.path.basename(os.path.abspath(path)), path, path, None)], False
+    entries = []
+    try:
+        names = sorted(os.listdir(path))
+    except OSError as error:
+        raise UsageError('cannot read %s: %s' % (name_shown(path), error.strerror))
+    for name in names:
+        folder = os.path.join(path, name)
+        if (_NOT_STUDENTS.match(name) or os.path.islink(folder) or not os.path.isdir(folder)
+                or (output is not None and _same_folder(folder, output))):
+            continue
+        files, note = find_files(folder)
+        if files is not None or note != NO_FILES:
+            entries.append(Entry(name, folder, files, note))
+    if not entries:
+        raise UsageError("%s holds none of the assignment's files (%s), nor folders that do"
+                         % (name_shown(path), ', '.join(contract.FILES)))
+    return entries, True
 
 
-def _holds_assignment(directory):
-    """Return True when directory holds one of the assignment's files."""
-    return any(os.path.isfile(os.path.join(directory, name)) for name in contract.FILES)
+NO_FILES = "none of the assignment's files"
 
 
-def copy_student(directory, into, depth=0):
-    """Copy the regular files at the top of a student's directory into the
-    directory into, and the Python packages beside them (folders holding
-    an __init__.py, which the student's modules may import), a few levels
-    deep; links, other folders and huge files are left out."""
-    for name in sorted(os.listdir(directory)):
-        source = os.path.join(directory, name)
+def find_files(folder):
+    """Return (the folder that holds a student's files, a note): folder
+    itself, or the folder in it, down to FOLDER_DEPTH, that holds the most
+    assignment files (as students zip a folder); (None, why) when none
+    does or folder cannot be read."""
+    level = [folder]
+    for depth in range(FOLDER_DEPTH + 1):
+        holding = []
+        for candidate in level:
+            try:
+                count = sum(1 for name in contract.FILES
+                            if os.path.isfile(os.path.join(candidate, name)))
+                os.listdir(candidate)
+            except OSError as error:
+                if depth == 0:
+                    return None, 'cannot read the folder: %s' % (error.strerror or error)
+                continue
+            if count:
+                holding.append((-count, candidate))
+        if holding:
+            found = min(holding)[1]
+            return found, (None if found == folder else 'the files are in %s'
+                           % name_shown(os.path.relpath(found, folder)))
+        level = [os.path.join(candidate, name) for candidate in level
+                 for name in _folders(candidate)]
+    return None, NO_FILES
+
+
+def _folders(folder):
+    """Return the names of the folders in folder that may hold work."""
+    try:
+        names = sorted(os.listdir(folder))
+    except OSError:
+        return []
+    return [name for name in names if not _NOT_STUDENTS.match(name)
+            and os.path.isdir(os.path.join(folder, name))
+            and not os.path.islink(os.path.join(folder, name))]
+
+
+def _holds_assignment(folder):
+    """Return True when folder holds one of the assignment's files."""
+    return any(os.path.isfile(os.path.join(folder, name)) for name in contract.FILES)
+
+
+def _same_folder(first, second):
+    return os.path.realpath(first) == os.path.realpath(second)
+
+
+def _inside(path, folder):
+    """Return True when path is folder or lies inside it."""
+    path, folder = os.path.realpath(path), os.path.realpath(folder)
+    return path == folder or path.startswith(folder.rstrip(os.sep) + os.sep)
+
+
+def copy_student(folder, into, depth=0):
+    """Copy the regular files at the top of a student's folder into the
+    folder into, and the Python packages beside them (folders holding an
+    __init__.py, which the student's modules may import), a few levels
+    deep; links, other folders, huge files and unreadable ones are left
+    out."""
+    try:
+        names = sorted(os.listdir(folder))
+    except OSError:
+        return
+    for name in names:
+        source = os.path.join(folder, name)
         if os.path.islink(source):
             continue
-        if os.path.isfile(source) and os.path.getsize(source) <= COPY_MOST:
+        if os.path.isfile(source):
             with contextlib.suppress(OSError):
-                shutil.copyfile(source, os.path.join(into, name))
+                if os.path.getsize(source) <= COPY_MOST:
+                    shutil.copyfile(source, os.path.join(into, name))
         elif (depth < PACKAGE_DEPTH and os.path.isdir(source)
               and os.path.isfile(os.path.join(source, '__init__.py'))):
             with contextlib.suppress(OSError):
@@ -172,277 +278,187 @@ def copy_student(directory, into, depth=0):
                 copy_student(source, os.path.join(into, name), depth + 1)
 
 
-# ---------------------------------------------------------------- one check
-
-class Runner:
-    """Runs checks in processes of their own and keeps track of them, so
-    that an interrupted grading ends every one."""
-
-    def __init__(self, options):
-        self.options = options
-        self.running = set()
-        self.lock = threading.Lock()
-        self.stopped = False
-
-    def limits(self, factor=1):
-        """Return the CPU seconds, memory and file size of a check."""
-        return (self.options.time_limit * factor, self.options.memory_mb << 20, FILE_SIZE)
-
-    def environment(self, home):
-        """Return the environment of a check's process: a HOME of its own,
-        UTF-8 text, the PATH, nothing else."""
-        return {'HOME': home, 'PATH': os.environ.get('PATH', os.defpath),
-                'LC_ALL': 'C.UTF-8', 'LANG': 'C.UTF-8'}
-
-    def start(self, command, cwd, stdout, stderr):
-        """Start command; return the process (None once stopped)."""
-        with self.lock:
-            if self.stopped:
-                return None
-            process = subprocess.Popen(command, cwd=cwd, stdin=subprocess.DEVNULL,
-                                       stdout=stdout, stderr=stderr,
-                                       env=self.environment(cwd), start_new_session=True)
-            self.running.add(process)
-        return process
-
-    def wait(self, process, seconds):
-        """Wait for process at most seconds of wall clock (then kill it);
-        return (ended in time, the CPU seconds it used, None where the
-        platform does not tell)."""
-        expired = threading.Event()
-
-        def expire():
-            expired.set()
-            self.kill(process)
-        timer = threading.Timer(seconds, expire)
-        timer.start()
-        try:
-            if hasattr(os, 'wait4'):
-                _, status, usage = os.wait4(process.pid, 0)
-                process.returncode = (-os.WTERMSIG(status) if os.WIFSIGNALED(status)
-                                      else os.WEXITSTATUS(status))
-                used = usage.ru_utime + usage.ru_stime
-            else:
-                process.wait()
-                used = None
-        finally:
-            timer.cancel()
-            with self.lock:
-                self.running.discard(process)
-        return not expired.is_set(), used
-
-    @staticmethod
-    def kill(process):
-        """End process and whatever it started (its session). The thread
-        that waits for it reaps it: only one may wait for a process."""
-        with contextlib.suppress(OSError):
-            os.killpg(process.pid, signal.SIGKILL)
-        with contextlib.suppress(OSError):
-            process.kill()
-
-    def stop(self):
-        """End every check that runs, and start no more (their threads
-        reap them)."""
-        with self.lock:
-            self.stopped = True
-            running = list(self.running)
-        for process in running:
-            self.kill(process)
-
-    def function_check(self, index, copy, work):
-        """Run the function check all_checks()[index] on the copy of a
-        student's files, in the empty directory work; return (verdict,
-        detail, image)."""
-        seconds, memory, file_size = self.limits()
-        verdict_file = work + '.json'
-        command = [sys.executable, '-E', '-s', '-S', CONTRACT, '--check', copy, str(index),
-                   SAMPLES, verdict_file, str(seconds), str(memory), str(file_size)]
-        process = self.start(command, work, subprocess.DEVNULL, subprocess.DEVNULL)
-        if process is None:
-            return 'error', 'not run: the grading was interrupted', None
-        ended, used = self.wait(process, seconds * WALL_FACTOR + WALL_SPARE)
-        try:
-            with open(verdict_file) as stream:
-                found = json.load(stream)
-            return found['verdict'], found['detail'], found['image'] and tuple(found['image'])
-        except (OSError, ValueError, KeyError, TypeError):
-            return self.no_verdict(process, ended, used, seconds)
-
-    def program_check(self, check, copy, work):
-        """Run a program check (contract.PROGRAMS) on the copy of a
-        student's files in the empty directory work; return (verdict,
-        detail, image)."""
-        program = os.path.join(copy, check.program)
-        if not os.path.isfile(program):
-            return 'missing', 'no %s' % check.program, None
-        seconds, memory, file_size = self.limits(PROGRAM_FACTOR)
-        args = [os.path.join(HERE, arg) if arg.startswith('samples/') else arg
-                for arg in check.args]
-        command = ([sys.executable, '-E', '-s', '-S', CONTRACT, '--exec', str(seconds),
-                    str(memory), str(file_size), sys.executable, '-E', '-s', '-S', program]
-                   + args)
-        with open(work + '.out', 'w+b') as out, open(work + '.err', 'w+b') as err:
-            process = self.start(command, work, out, err)
-            if process is None:
-                return 'error', 'not run: the grading was interrupted', None
-            ended, used = self.wait(process, seconds * WALL_FACTOR + WALL_SPARE)
-            if not ended or process.returncode in _CPU_SIGNALS:
-                return self.no_verdict(process, ended, used, seconds)
-            stdout, stderr = (_read_most(stream) for stream in (out, err))
-        written = os.path.join(work, 'image.ppm')
-        picture = None
-        if os.path.isfile(written):
-            with open(written, 'rb') as stream:
-                picture = stream.read(READ_MOST * 8)
-        result = contract.Result(process.returncode, stdout.decode('utf-8', 'replace'),
-                                 stderr.decode('utf-8', 'replace'), picture)
-        return contract.judge_program(check, result, SAMPLES)
-
-    def no_verdict(self, process, ended, used, seconds):
-        """Return the outcome of a check's process that gave no verdict:
-        it ran out of wall-clock or CPU time (used, None where unknown),
-        or it ended some other way."""
-        if not ended:
-            return ('timed out', 'over %d s of wall-clock time (it waited rather than '
-                    'computed: input(), sleep?)' % (seconds * WALL_FACTOR + WALL_SPARE), None)
-        code = process.returncode
-        if code in _CPU_SIGNALS and (used is None or used >= seconds):
-            return 'timed out', 'over %d s of CPU time' % seconds, None
-        how = ('killed by signal %s' % _signal_name(-code) if code < 0
-               else 'exit code %d' % code)
-        return 'error', 'the check\'s process ended without a verdict (%s)' % how, None
-
-
-_CPU_SIGNALS = tuple(-getattr(signal, name) for name in ('SIGXCPU', 'SIGKILL')
-                     if hasattr(signal, name))
-
-
-def _signal_name(number):
-    try:
-        return signal.Signals(number).name
-    except ValueError:
-        return str(number)
-
-
-def _read_most(stream):
-    """Return the first READ_MOST bytes written to a file."""
-    stream.seek(0)
-    return stream.read(READ_MOST)
-
-
 # ---------------------------------------------------------------- a student's grading
 
 class Grading:
-    """One student's checks, submitted to a pool of threads that each wait
-    for one check's process."""
+    """One student's checks (those named in only, or all), submitted to a
+    pool of threads that each run one check's process and judge what it
+    left."""
 
-    def __init__(self, name, directory, runner, pool):
-        self.name, self.directory = name, directory
+    def __init__(self, entry, context, pool, only=None):
+        self.entry, self.context = entry, context
+        self.checks = [(index, check) for index, check in enumerate(contract.all_checks())
+                       if only is None or check.name in only]
+        self.temporary = self.copy = None
+        if entry.files is None:  # nothing to run: every check says why
+            self.futures = None
+            return
         self.temporary = tempfile.mkdtemp(prefix='grade-')
         self.copy = os.path.join(self.temporary, 'student')
         os.mkdir(self.copy)
-        copy_student(directory, self.copy)
-        self.checks = contract.all_checks()
-        self.futures = [pool.submit(self._run, runner, index, check)
-                        for index, check in enumerate(self.checks)]
+        copy_student(entry.files, self.copy)
+        self.futures = [pool.submit(self._run, index, check) for index, check in self.checks]
 
-    def _run(self, runner, index, check):
+    def _run(self, index, check):
+        """Run and judge one check; return its Outcome (an error outcome when
+        the grader itself cannot run it, so that it costs only this check)."""
+        try:
+            return self._unpathed(self._check(index, check))
+        except Exception as error:  # a full disk, or a fault of the grader's
+            return Outcome('error', 'the grader could not run this check: %s'
+                           % one_line('%s: %s' % (type(error).__name__, error)), None,
+                           frozenset(), None)
+
+    def _check(self, index, check):
+        context = self.context
         work = os.path.join(self.temporary, 'check%02d' % index)
         os.mkdir(work)
-        if isinstance(check, contract.ProgramCheck):
-            return runner.program_check(check, self.copy, work)
-        return runner.function_check(index, self.copy, work)
+        seconds = context.options.time_limit
+        settings = {'mode': 'check', 'student': self.copy, 'index': index, 'samples': SAMPLES}
+        if isinstance(check, contract.Program):
+            program = os.path.join(self.copy, check.program)
+            if not os.path.isfile(program):
+                return Outcome('missing', 'no %s' % check.program, None, frozenset(), None)
+            seconds *= PROGRAM_FACTOR
+            settings.update(mode='program', program=program, args=[
+                os.path.join(SAMPLES, *arg.split('/')[1:]) if arg.startswith('samples/')
+                else arg for arg in check.args])
+        limits = sandbox.Limits(seconds, context.options.memory_mb << 20, FILE_SIZE,
+                                context.processes)
+        ran = context.sandbox.run(settings, work, limits, wall_seconds(seconds))
+        return judge(check, ran, context.references, seconds)
 
-    def _unpathed(self, detail):
-        """Return detail with the temporary copy's path taken out of the
-        names of the student's files."""
-        return detail.replace(self.copy + os.sep, '').replace(self.temporary + os.sep, '')
+    def _unpathed(self, outcome):
+        """Return outcome with the temporary copy's path taken out of its
+        detail (the student's files are named as in their folder)."""
+        detail = outcome.detail.replace(self.copy + os.sep, '').replace(
+            self.temporary + os.sep, '')
+        return outcome._replace(detail=detail)
 
     def outcomes(self):
-        """Wait for every check; return [(check, verdict, detail, image)]
-        in the order of the parts, and remove the temporary copy."""
+        """Wait for every check; return [(check, Outcome)] in the order of
+        the parts, and remove the temporary copy."""
+        if self.futures is None:
+            failed = Outcome('error', 'not graded: %s' % one_line(self.entry.note), None,
+                             frozenset(), None)
+            return [(check, failed) for _, check in self.checks]
         try:
-            return [(check, verdict, self._unpathed(detail), image)
-                    for check, future in zip(self.checks, self.futures)
-                    for verdict, detail, image in [future.result()]]
+            return [(check, future.result()) for (_, check), future in zip(self.checks,
+                                                                            self.futures)]
         finally:
             self.remove()
 
     def remove(self):
-        """Remove the temporary copy and the checks' directories."""
-        shutil.rmtree(self.temporary, ignore_errors=True)
+        """Remove the temporary copy and the checks' folders."""
+        if self.temporary is not None:
+            shutil.rmtree(self.temporary, ignore_errors=True)
 
 
-def explain_command(check):
-    """Return the words of ray_caster.py's command line that made a check's
-    reference image (for --explain), or None."""
-    if isinstance(check, contract.ProgramCheck):
-        if check.program == 'casting_test.py':
-            return ['samples/casting_test/part5.in']
-        if check.args and check.args[0].startswith('samples/'):
-            return list(check.args)
-        return None
-    if check.name.startswith('cast_all_rays: Part '):
-        part = check.name.split()[2].rstrip(',')
-        return (['samples/casting_test/part%s.in' % part, '-view']
-                + list(contract.SMALL_VIEW_WORDS))
-    return None
+# What every grading shares: the options, the sandbox, the course's images
+# and the processes limit.
+Context = collections.namedtuple('Context', 'options sandbox references processes')
 
 
-def write_picture(made, reference, path):
-    """Write the picture of where the P3 text made differs from the
-    reference (the reference faded to grey, differences in red)."""
-    with open(os.path.join(SAMPLES, reference), 'rb') as stream, open(path, 'wb') as out:
-        expected = image.PpmReader(stream)
-        picture = image.PictureWriter(out, expected.width, expected.height, 'png')
-        image.compare(expected, image.PpmReader(io.BytesIO(made.encode('latin-1'))), picture)
-        picture.close()
-
-
-def report_lines(name, directory, outcomes, pictures=None):
-    """Return the report of one student's outcomes as lines: a table by
-    part, then the summary. pictures: the directory to write a difference
-    picture of each image that differs into (None: none)."""
-    present = [f for f in contract.FILES if os.path.isfile(os.path.join(directory, f))]
-    lines = ['%s (%s): %d of the %d assignment files'
-             % (shown(name), shown(directory), len(present), len(contract.FILES))]
-    part = None
-    for check, verdict, detail, made in outcomes:
-        if check.part != part:
-            part = check.part
-            lines.append('')
-            lines.append('Part %s: %s' % (part, PART_TITLES[part]))
-        mark = verdict if verdict == 'pass' else verdict.upper()
-        lines.append(('  %-10s %-46s %s' % (mark, check.name, detail)).rstrip())
-        if made is not None and verdict != 'pass':
-            lines += _image_lines(check, made, pictures)
-    counts = tally(outcomes)
-    lines += ['', summary(counts)]
-    return lines
-
-
-def _image_lines(check, made, pictures):
-    """Return the lines under an image check that failed: the command that
-    explains each differing pixel, and the difference picture written."""
-    text, reference, first = made
-    lines = []
-    if not first:  # the image could not be read: no pixel to show
-        return lines
-    command = explain_command(check)
-    for column, row in first:
-        if command is not None:
-            lines.append('%13s explain (%d, %d): python %s %s --explain %d %d'
-                         % ('', column, row, _relative('ray_caster.py'),
-                            ' '.join(_relative(w) for w in command), column, row))
-    if pictures is not None:
-        path = os.path.join(pictures, '%s.png' % _slug(check))
+def grade_all(entries, options, references, on_graded, only=None):
+    """Grade every entry, several checks at a time, against references (of
+    each, only the checks only[entry.name] names, when only is given);
+    call on_graded(entry, outcomes) for each in order as it finishes (in
+    this thread); return [(entry, outcomes)]."""
+    graded, gradings = [], []
+    with sandbox.Sandbox() as box, \
+            concurrent.futures.ThreadPoolExecutor(max_workers=options.jobs) as pool:
+        context = Context(options, box, references, sandbox.processes_limit(PROCESS_MARGIN))
         try:
-            os.makedirs(pictures, exist_ok=True)
-            write_picture(text, reference, path)
-            lines.append('%13s difference picture: %s' % ('', shown(path)))
-        except (image.ImageError, OSError) as error:
-            lines.append('%13s no difference picture: %s' % ('', error))
-    return lines
+            # The pool's threads start with the ending signals held, and keep
+            # them held, so that Ctrl-C and the rest reach this thread, which
+            # waits for the outcomes, and never a thread waiting for a check.
+            with processes.signals_held():
+                for entry in entries:
+                    gradings.append(Grading(entry, context, pool,
+                                            None if only is None else only[entry.name]))
+            for grading in gradings:
+                outcomes = grading.outcomes()
+                graded.append((grading.entry, outcomes))
+                on_graded(grading.entry, outcomes)
+        except BaseException:
+            with processes.signals_held():
+                box.stop()
+            raise
+        finally:
+            with processes.signals_held():
+                for grading in gradings:
+                    grading.remove()
+    return graded
+
+
+# ---------------------------------------------------------------- output
+
+class Output:
+    """Where the reports, pictures, gradebook and class page go, and the
+    voice that tells of them."""
+
+    def __init__(self, folder, class_mode, voice, references):
+        self.folder, self.class_mode, self.voice = folder, class_mode, voice
+        self.references = references
+        self.failed = False  # some output could not be written
+        # {(student, check): {kind: path relative to folder}} of the class page
+        self.pictures = {}
+
+    def hints(self, name):
+        """Return the hints(check, outcome) of report_lines for a student:
+        the commands that explain the pixels that differ most, and the
+        pictures written."""
+        def hints(check, outcome):
+            lines = _explain_lines(outcome.differs)
+            if (self.folder is not None and outcome.differs.values is not None
+                    and outcome.differs.worst):  # some pixel differs: a picture shows it
+                folder = (os.path.join(self.folder, 'students', file_name(name))
+                          if self.class_mode else self.folder)
+                try:
+                    written = self._pictures(name, check, outcome.differs, folder)
+                    lines.append('%13s difference picture: %s' % (
+                        '', name_shown(written['difference'])))
+                except (image.ImageError, OSError) as error:
+                    lines.append('%13s no difference picture: %s' % ('', one_line(error)))
+            return lines
+        return hints
+
+    def _pictures(self, name, check, differs, folder):
+        """Write the pictures of an image that differs into folder (and, for
+        the class page, the course's into references/); return their paths."""
+        reference = self.references[differs.reference]
+        written = pictures.write_pictures(differs, reference, folder,
+                                          pictures.slug('%s %s' % (check.part, check.name)))
+        if self.class_mode:
+            written['reference'] = pictures.write_reference(
+                reference, os.path.join(self.folder, 'references'))
+            self.pictures[name, check.name] = {
+                kind: classpage.relative(path, self.folder) for kind, path in written.items()}
+        return written
+
+    def write(self, path, text):
+        """Write text to path (whole, then renamed over it); on failure say
+        why and note it."""
+        try:
+            os.makedirs(os.path.dirname(path) or '.', exist_ok=True)
+            with open(path + '.tmp', 'w', encoding='utf-8', errors='replace') as stream:
+                stream.write(text)
+            os.replace(path + '.tmp', path)
+        except OSError as error:
+            self.failed = True
+            self.voice.warn('cannot write %s' % name_shown(path), error.strerror or str(error))
+
+
+def _explain_lines(differs):
+    """Return the lines that explain the pixels of an image that differ
+    most: how this project makes each, step by step."""
+    command = pictures.explain_command(differs.reference)
+    if command is None:
+        return []
+    return ['%13s explain (%d, %d): python %s %s --explain %d %d'
+            % ('', column, row, _relative('ray_caster.py'),
+               ' '.join(_relative(word) for word in command), column, row)
+            for column, row in differs.worst]
 
 
 def _relative(word):
@@ -454,98 +470,76 @@ def _relative(word):
     return path if not path.startswith('..') else os.path.join(HERE, word)
 
 
-def _slug(check):
-    """Return a file name for a check: part and name, letters and digits."""
-    text = '%s %s' % (check.part, check.name)
-    return '-'.join(''.join(c if c.isalnum() else ' ' for c in text).split()).lower()
-
-
-def tally(outcomes):
-    """Return {verdict: count} of outcomes, every verdict present."""
-    counts = dict.fromkeys(contract.VERDICTS, 0)
-    for outcome in outcomes:
-        counts[outcome[1]] += 1
-    return counts
-
-
-def summary(counts):
-    """Return the summary line of a tally."""
-    total = sum(counts.values())
-    others = ['%d %s' % (counts[v], v) for v in contract.VERDICTS[1:] if counts[v]]
-    return '%d of %d checks pass%s' % (counts['pass'], total,
-                                       ': ' + ', '.join(others) if others else '')
-
-
-def write_gradebook(path, graded):
-    """Write the CSV gradebook: a row a student, a column a check (its
-    verdict), then the checks passed and the total; written whole to a
-    temporary file first, then renamed over path."""
-    checks = contract.all_checks()
-    temporary = path + '.tmp'
-    with open(temporary, 'w', newline='') as stream:
-        writer = csv.writer(stream)
-        writer.writerow(['student'] + ['%s %s' % (c.part, c.name) for c in checks]
-                        + ['passed', 'checks'])
-        for name, outcomes in graded:
-            counts = tally(outcomes)
-            writer.writerow([name] + [outcome[1] for outcome in outcomes]
-                            + [counts['pass'], len(outcomes)])
-    os.replace(temporary, path)
+def student_report(entry, outcomes, hints):
+    """Return (the report's lines, the causes) of one student."""
+    present = ([f for f in contract.FILES if os.path.isfile(os.path.join(entry.files, f))]
+               if entry.files is not None else [])
+    causes, depends = report.root_causes(outcomes)
+    lines = report.report_lines(entry.name, entry.folder, present, outcomes, causes, depends,
+                                hints)
+    if entry.note:
+        lines.insert(1, '(%s)' % one_line(entry.note))
+    return lines, causes
 
 
 # ---------------------------------------------------------------- main
 
-def grade(options, say):
+def grade(options, voice):
     """Grade what options names; return the exit code."""
-    students = students_in(options.path)
-    class_mode = len(students) > 1 or os.path.abspath(students[0][1]) != os.path.abspath(
-        options.path)
-    output = options.output if options.output is not None or not class_mode else 'grades'
+    output = options.output
+    entries, class_mode = students_in(options.path, output)
+    if class_mode and output is None:
+        output = 'grades'
+    for entry in entries:
+        if output is not None and _inside(output, entry.folder):
+            raise UsageError('-o %s is inside the folder of %s: choose another'
+                             % (name_shown(output), name_shown(entry.name)))
     if output is not None:
         try:
             os.makedirs(output, exist_ok=True)
         except OSError as error:
-            raise UsageError('cannot make %s: %s' % (shown(output), error.strerror))
-    runner = Runner(options)
-    graded, gradings = [], []
-    pool = concurrent.futures.ThreadPoolExecutor(max_workers=options.jobs)
-    try:
-        # The pool's threads start with the ending signals held, and keep
-        # them held, so that Ctrl-C and the rest reach this thread, which
-        # waits for the outcomes, and never a thread waiting for a check.
-        with processes.signals_held():
-            for name, directory in students:
-                gradings.append(Grading(name, directory, runner, pool))
-        for grading in gradings:
-            outcomes = grading.outcomes()
-            graded.append((grading.name, outcomes))
-            if class_mode:
-                pictures = os.path.join(output, grading.name)
-                lines = report_lines(grading.name, grading.directory, outcomes, pictures)
-                with open(os.path.join(output, grading.name + '.txt'), 'w') as stream:
-                    stream.write('\n'.join(lines) + '\n')
-                say('%s: %s' % (shown(grading.name), summary(tally(outcomes))))
-            else:
-                say('\n'.join(report_lines(grading.name, grading.directory, outcomes,
-                                           output)))
-    except BaseException:
-        runner.stop()
-        raise
-    finally:
-        pool.shutdown(wait=True)
-        for grading in gradings:
-            grading.remove()
-    passing = sum(1 for _, outcomes in graded if tally(outcomes)['pass'] == len(outcomes))
+            raise UsageError('cannot make %s: %s' % (name_shown(output), error.strerror))
+    out = Output(output, class_mode, voice, References(SAMPLES))
+    summaries = []
+
+    def on_graded(entry, outcomes):
+        lines, causes = student_report(entry, outcomes, out.hints(entry.name))
+        summaries.append((entry, outcomes, causes))
+        if class_mode:
+            out.write(os.path.join(output, 'students', file_name(entry.name) + '.txt'),
+                      '\n'.join(lines) + '\n')
+            voice.say('%s: %s' % (name_shown(entry.name),
+                                  report.summary(report.tally(outcomes), causes)))
+        else:
+            voice.say('\n'.join(lines))
+    grade_all(entries, options, out.references, on_graded)
     if class_mode:
-        book = os.path.join(output, 'gradebook.csv')
-        write_gradebook(book, graded)
-        say('%d students, %d passing every check; gradebook: %s, reports beside it'
-            % (len(graded), passing, shown(book)))
-    return EXIT_OK if passing == len(graded) else EXIT_FAILED
+        _write_class(output, summaries, options, out, voice)
+    if out.failed:
+        return EXIT_USAGE
+    passing = sum(1 for _, outcomes, _ in summaries
+                  if all(o.verdict == 'pass' for _, o in outcomes))
+    return EXIT_OK if passing == len(summaries) else EXIT_FAILED
 
 
-class Stopped(BaseException):
-    """A signal that ends the grading (SIGTERM, SIGHUP)."""
+def _write_class(output, summaries, options, out, voice):
+    """Write the gradebook and the class page, and say where they are."""
+    book = os.path.join(output, 'gradebook.csv')
+    try:
+        write_gradebook(book, [(entry.name, outcomes, entry.note)
+                               for entry, outcomes, _ in summaries], options.points)
+    except OSError as error:
+        out.failed = True
+        voice.warn('cannot write %s' % name_shown(book), error.strerror or str(error))
+    index = os.path.join(output, 'index.html')
+    out.write(index, classpage.page([(entry.name, outcomes, causes)
+                                     for entry, outcomes, causes in summaries],
+                                    options.points, out.pictures))
+    passing = sum(1 for _, outcomes, _ in summaries
+                  if all(o.verdict == 'pass' for _, o in outcomes))
+    voice.say('%d students, %d passing every check; gradebook: %s, class page: %s, '
+              'reports in %s' % (len(summaries), passing, name_shown(book), name_shown(index),
+                                 name_shown(os.path.join(output, 'students'))))
 
 
 def main(argv=None):
@@ -553,45 +547,35 @@ def main(argv=None):
     code. Ctrl-C, SIGTERM and SIGHUP end every check's process and remove
     the temporary copies first."""
     argv = sys.argv[1:] if argv is None else argv
+    voice = Voice('grade')
 
-    def stop(signum, frame):
-        raise Stopped(signum)
-    saved = {}
-    for name in ('SIGTERM', 'SIGHUP'):
-        number = getattr(signal, name, None)
-        if number is not None and threading.current_thread() is threading.main_thread():
-            saved[number] = signal.signal(number, stop)
+    def stopped(stop):
+        voice.warn(stop.message)
+        return stop.code
+    return processes.run_stoppable(lambda: _main(argv, voice), stopped)
+
+
+def _main(argv, voice):
+    """main's work, where an ending signal raises processes.Stopped."""
     try:
         options = parse_arguments(argv)
-        return grade(options, say)
-    except HelpAsked:
-        try:
-            print(__doc__.strip() + '\n\n' + USAGE, flush=True)
-        except OSError:  # a reader that stopped (| head), or a full disk
-            return EXIT_FAILED
-        return EXIT_OK
+        if options.help:
+            return EXIT_OK if voice.say(__doc__.strip() + '\n\n' + USAGE) else EXIT_FAILED
+        if options.bundle is not None:
+            from . import gradescope
+            return gradescope.write_bundle(options, voice)
+        if options.gradescope:
+            from . import gradescope
+            return gradescope.run_autograder(options, voice)
+        return grade(options, voice)
     except UsageError as error:
-        text = str(error)
-        print(text if text.startswith('usage') else 'grade: %s' % text, file=sys.stderr)
+        if str(error):
+            voice.warn(str(error))
+        Voice(None).plain(USAGE)
         return EXIT_USAGE
-    except KeyboardInterrupt:
-        print('grade: interrupted', file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Stopped as stopped:
-        hung_up = stopped.args[0] == getattr(signal, 'SIGHUP', None)
-        print('grade: %s' % ('hung up' if hung_up else 'terminated'), file=sys.stderr)
-        return 128 + stopped.args[0]
     except OSError as error:
-        print('grade: %s' % error, file=sys.stderr)
+        voice.warn(one_line(error.strerror or error))
         return EXIT_USAGE
-    finally:
-        for number, handler in saved.items():
-            signal.signal(number, handler)
-
-
-def say(text):
-    """Print text, flushed (a class's lines appear as students finish)."""
-    print(text, flush=True)
 
 
 if __name__ == '__main__':

@@ -201,8 +201,8 @@ def class_table(directory, students):
     last = done.stdout.strip().splitlines()[-1].split(';')[0]
     print('| students | checks each | seconds | seconds a student | the grader said |')
     print('|---|---|---|---|---|')
-    with open(os.path.join(grades, 'gradebook.csv'), newline='') as book:
-        checks = len(next(csv.reader(book))) - 3  # student, passed, checks
+    with open(os.path.join(grades, 'gradebook.csv'), newline='', encoding='utf-8-sig') as book:
+        checks = next(csv.reader(book)).index('part 1') - 1  # after student, before parts
     each = seconds / students
     print('| %d | %d | %.0f | %.2f | %s |' % (students, checks, seconds, each, last))
 
