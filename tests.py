@@ -41,7 +41,8 @@ PACKAGE_TESTS = ('engine.tests.test_image', 'engine.tests.test_render',
                  'engine.tests.test_program', 'engine.tests.test_faults',
                  'classroom.tests.test_contract', 'classroom.tests.test_judge',
                  'classroom.tests.test_images', 'classroom.tests.test_corpus',
-                 'classroom.tests.test_grade')
+                 'classroom.tests.test_grade', 'classroom.tests.test_sandbox',
+                 'classroom.tests.test_gradescope')
 
 
 class TestUtility(unittest.TestCase):

@@ -310,13 +310,16 @@ def describe_error(error, directory=None):
 
 
 def _last_line(error):
-    """Return the last line of an exception as a traceback shows it."""
+    """Return an exception as a traceback ends: 'Kind: message' (the whole
+    message, newlines and all: one_line escapes them where it is shown),
+    or for a SyntaxError its last line."""
     try:
         text = ''.join(traceback.format_exception_only(type(error), error)).strip()
     except BaseException:  # a __str__ that raises
         text = ''
-    lines = text.splitlines()
-    return (lines[-1] if lines else _class_name(error))[:TEXT_MOST]
+    if isinstance(error, SyntaxError):
+        text = (text.splitlines() or [''])[-1]
+    return (text or _class_name(error))[:TEXT_MOST]
 
 
 def _in_student(filename, directory):

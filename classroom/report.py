@@ -162,16 +162,25 @@ def report_lines(name, directory, present, outcomes, causes, depends, hints=None
             part = check.part
             lines += ['', 'Part %s: %s' % (part, contract.PART_TITLES[part])]
         mark = outcome.verdict if outcome.verdict == 'pass' else outcome.verdict.upper()
-        detail = outcome.detail
-        if check.name in depends:  # a file's cause is said once, above
-            detail = depends[check.name] if outcome.broken else (
-                detail if outcome.verdict == 'missing' else '%s; %s' % (depends[check.name],
-                                                                        detail))
+        detail = shown_detail(check, outcome, depends)
         lines.append(('  %-10s %-*s %s' % (mark, COLUMN, check.name, detail)).rstrip())
         if hints is not None and outcome.differs is not None and check.name not in depends:
             lines += hints(check, outcome)
     lines += ['', summary(tally(outcomes), causes)]
     return lines
+
+
+def shown_detail(check, outcome, depends):
+    """Return the detail of a check's outcome as a report shows it: what it
+    depends on first, when it fails through another (a file that cannot
+    be imported or is missing is said once, in what to fix first)."""
+    if check.name not in depends:
+        return outcome.detail
+    if outcome.broken:
+        return depends[check.name]
+    if outcome.verdict == 'missing':
+        return outcome.detail
+    return '%s; %s' % (depends[check.name], outcome.detail)
 
 
 def tally(outcomes):

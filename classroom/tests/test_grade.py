@@ -5,6 +5,7 @@ limits of one check, and the signals that end a grading."""
 
 import contextlib
 import csv
+import html.parser
 import io
 import os
 import re
@@ -15,6 +16,7 @@ import sys
 import tempfile
 import unittest
 import unittest.mock
+import urllib.parse
 
 from classroom import contract, grade, judge, sandbox
 from classroom.reference import References
@@ -246,6 +248,36 @@ class TestGrade(unittest.TestCase):
         self.assertEqual(sorted(os.listdir(os.path.join(self.grades, 'students'))),
                          sorted([name + '.txt' for name in self.rows] + ['alex-rounds']))
 
+    def test_the_class_page(self):
+        # Read back as a browser reads it: every link and picture is there,
+        # every student once, with the gradebook's numbers.
+        page = ClassPage()
+        with open(os.path.join(self.grades, 'index.html'), encoding='utf-8') as stream:
+            page.feed(stream.read())
+        self.assertEqual(page.scripts, [''])  # its own few lines only: no src=
+        for link in page.links:
+            with self.subTest(link=link):
+                if link.startswith('#'):
+                    self.assertIn(link[1:], page.ids | {''})
+                else:
+                    self.assertNotIn(':', link)  # nothing from anywhere
+                    path = os.path.join(self.grades, *urllib.parse.unquote(link).split('/'))
+                    self.assertTrue(os.path.isfile(path), path)
+        names = [row[0] for row in page.rows]
+        self.assertEqual(sorted(names), sorted(self.rows))
+        self.assertEqual(len(names), len(set(names)))
+        self.assertEqual(sorted(page.sections), sorted(self.rows))
+        first = self.header.index('part 1')
+        for row in page.rows:
+            with self.subTest(student=row[0]):
+                book = self.rows[row[0]]
+                self.assertEqual(row[1:10], book[first:first + 9])  # each part's points
+                self.assertEqual(row[10:12], ['%s of %s' % (book[-4], book[-3]), book[-2]])
+        # The rounded student's failing image: three pictures, each a link
+        # to itself.
+        pictures = [src for src in page.images if 'alex-rounds' in src or 'references' in src]
+        self.assertEqual(len(pictures), 3, page.images)
+
     def test_the_students_folders_are_left_as_they_were(self):
         for name, path in self.students.items():
             with self.subTest(student=name):
@@ -311,6 +343,55 @@ class TestGrade(unittest.TestCase):
                 self.assertTrue(text.startswith("Check a student's implementation"), text)
                 self.assertIn('Exit codes: 0 every check passes', text)
                 self.assertTrue(text.endswith(grade.USAGE + '\n'), text)
+
+
+class ClassPage(html.parser.HTMLParser):
+    """What the class page holds: its links (href and src), the ids, the
+    table's rows (each cell's text), the students' sections, the scripts."""
+
+    def __init__(self):
+        super().__init__()
+        self.links, self.images, self.ids, self.scripts = [], [], set(), []
+        self.rows, self.sections = [], []
+        self.row = self.text = self.heading = None
+
+    def handle_starttag(self, tag, attributes):
+        found = dict(attributes)
+        self.ids.update([found['id']] if 'id' in found else [])
+        self.links += [found[key] for key in ('href', 'src') if key in found]
+        if tag == 'img':
+            self.images.append(found['src'])
+        if tag == 'script':
+            self.scripts.append(found.get('src', ''))
+        if tag == 'tr' and self.in_body:
+            self.row = []
+        if tag == 'td':
+            self.text = ''
+        if tag == 'h2':
+            self.heading = ''
+        if tag == 'tbody':
+            self.in_body = True
+
+    in_body = False
+
+    def handle_endtag(self, tag):
+        if tag == 'td' and self.row is not None:
+            self.row.append(self.text)
+            self.text = None
+        if tag == 'tr' and self.row is not None:
+            self.rows.append(self.row)
+            self.row = None
+        if tag == 'h2':
+            self.sections.append(self.heading)
+            self.heading = None
+        if tag == 'tbody':
+            self.in_body = False
+
+    def handle_data(self, data):
+        if self.text is not None:
+            self.text += data
+        if self.heading is not None:
+            self.heading += data
 
 
 class TestLimits(unittest.TestCase):
