@@ -24,11 +24,15 @@ from .text import file_name, name_shown, one_line
 # How wide a picture is shown on the page, in CSS pixels (its pixels drawn
 # as squares: a 20 x 20 image is shown eight times its size).
 SHOWN_WIDTH = 160
+# A cause is shown whole on the page, up to this many characters.
+CAUSE_MOST = 1000
 
 STYLE = '''
 body { font-family: sans-serif; margin: 1.5em; color: #222; }
 table { border-collapse: collapse; }
 th, td { border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: right; }
+th, td { white-space: nowrap; }
+td.short { background: #fbe9e7; }
 td.name, td.fix { text-align: left; }
 th a { color: inherit; }
 tr.all td { background: #eef7ee; }
@@ -91,20 +95,22 @@ def link(path):
 
 def _table(graded, points):
     """Return the table of the class: a row a student."""
-    most = {part: number(sum(points.points[c.name] for c in contract.all_checks()
-                             if c.part == part)) for part in contract.PARTS}
-    headings = ['student'] + ['part %s (of %s)' % (part, most[part])
-                              for part in contract.PARTS] + [
-        'score', 'percent', 'to fix first']
+    part_most = {part: sum(points.points[c.name] for c in contract.all_checks()
+                           if c.part == part) for part in contract.PARTS}
+    headings = [('student', '')] + [('part %s' % part, 'of %s' % number(part_most[part]))
+                                    for part in contract.PARTS] + [
+        ('score', ''), ('percent', ''), ('to fix', 'first')]
     rows = ['<table><thead><tr>%s</tr></thead><tbody>' % ''.join(
-        '<th><a href="#">%s</a></th>' % html.escape(heading) for heading in headings)]
+        '<th><a href="#">%s%s</a></th>' % (html.escape(heading), '<br>' + html.escape(below)
+                                           if below else '') for heading, below in headings)]
     for number_, (name, outcomes, causes) in enumerate(graded):
         by_part, score, most = points.score(outcomes)
         passing = all(outcome.verdict == 'pass' for _, outcome in outcomes)
         cells = ['<td class="name" data-key="%s"><a href="#%s">%s</a></td>'
                  % (_attribute(name_shown(name)), anchor(number_),
                     html.escape(name_shown(name)))]
-        cells += [_number_cell(by_part[part]) for part in contract.PARTS]
+        cells += [_number_cell(by_part[part], short=by_part[part] < part_most[part])
+                  for part in contract.PARTS]
         cells += [_number_cell(score, '%s of %s' % (number(score), number(most))),
                   _number_cell(float(percent(score, most)), percent(score, most)),
                   '<td class="fix" data-key="%d">%s</td>' % (len(causes), len(causes))]
@@ -113,8 +119,10 @@ def _table(graded, points):
     return '\n'.join(rows)
 
 
-def _number_cell(value, text=None):
-    return '<td data-key="%s">%s</td>' % (number(value), html.escape(text or number(value)))
+def _number_cell(value, text=None, short=False):
+    """Return a cell of a number (short: fewer points than the part's)."""
+    return '<td%s data-key="%s">%s</td>' % (' class="short"' if short else '', number(value),
+                                            html.escape(text or number(value)))
 
 
 def _attribute(text):
@@ -131,7 +139,7 @@ def _section(number_, name, outcomes, causes, pictures):
              '<p><a href="%s">the report</a></p>' % _attribute(report_link(name))]
     if causes:
         parts.append('<p>To fix first:</p><ul>%s</ul>' % ''.join(
-            '<li>%s</li>' % html.escape(one_line(cause.text)) for cause in causes))
+            '<li>%s</li>' % html.escape(one_line(cause.text, CAUSE_MOST)) for cause in causes))
     for check, outcome in outcomes:
         found = pictures.get((name, check.name))
         if found:

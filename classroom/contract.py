@@ -471,7 +471,12 @@ def _cast_ray_diffuse(s):
                 Rgb(*AMBIENT_ONLY)),
             Ask('cast_ray(the light just behind the edge: L_dot_N -0.1, no sphere between)',
                 lambda: cast_one(s, [lit_sphere(s, finish)], light_at=JUST_BEHIND_AT),
-                Rgb(*AMBIENT_ONLY))]
+                Rgb(*AMBIENT_ONLY)),
+            # A sphere behind the lit one, first in the list: the ray meets it
+            # at (0, 0, 3), but the light falls on the nearest point met.
+            Ask('cast_ray(L_dot_N 0.8 at the nearest point, a farther sphere first in the list)',
+                lambda: cast_one(s, [s.sphere(s.point(0.0, 0.0, 4.0), 1.0),
+                                     lit_sphere(s, finish)]), Rgb(*LIT))]
 
 
 @check('D4', 'cast_ray: shadow', ['cast.cast_ray'], after=('cast_ray: diffuse',))

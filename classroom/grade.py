@@ -532,9 +532,15 @@ def _write_class(output, summaries, options, out, voice):
         out.failed = True
         voice.warn('cannot write %s' % name_shown(book), error.strerror or str(error))
     index = os.path.join(output, 'index.html')
-    out.write(index, classpage.page([(entry.name, outcomes, causes)
-                                     for entry, outcomes, causes in summaries],
-                                    options.points, out.pictures))
+    try:
+        page = classpage.page([(entry.name, outcomes, causes)
+                               for entry, outcomes, causes in summaries],
+                              options.points, out.pictures)
+    except Exception as error:  # a fault of the grader's: the rest is written
+        out.failed = True
+        voice.warn('cannot make %s' % name_shown(index), one_line(error))
+    else:
+        out.write(index, page)
     passing = sum(1 for _, outcomes, _ in summaries
                   if all(o.verdict == 'pass' for _, o in outcomes))
     voice.say('%d students, %d passing every check; gradebook: %s, class page: %s, '

@@ -152,9 +152,9 @@ def report_lines(name, directory, present, outcomes, causes, depends, hints=None
     if causes:
         lines += ['', 'To fix first (each with the checks it also costs):']
         for cause in causes:
-            count = '%d check%s' % (len(cause.costs), '' if len(cause.costs) == 1 else 's')
-            also = (' [and %s more]' % count if cause.costs else '') if cause.check \
-                else ' [%s]' % count
+            plural = '' if len(cause.costs) == 1 else 's'
+            also = (' [and %d more check%s]' % (len(cause.costs), plural) if cause.costs
+                    else '') if cause.check else ' [%d check%s]' % (len(cause.costs), plural)
             lines.append('  %s%s' % (cause.text, also))
     part = None
     for check, outcome in outcomes:
@@ -164,7 +164,7 @@ def report_lines(name, directory, present, outcomes, causes, depends, hints=None
         mark = outcome.verdict if outcome.verdict == 'pass' else outcome.verdict.upper()
         detail = shown_detail(check, outcome, depends)
         lines.append(('  %-10s %-*s %s' % (mark, COLUMN, check.name, detail)).rstrip())
-        if hints is not None and outcome.differs is not None and check.name not in depends:
+        if hints is not None and outcome.differs is not None:
             lines += hints(check, outcome)
     lines += ['', summary(tally(outcomes), causes)]
     return lines

@@ -40,9 +40,11 @@ EXPECTED = {
                               ['D2 cast_all_rays: Part 2, small view', 'E ' + EVERY_FLAG]),
     'alex-reflection-sign': ({'cast_ray: specular': 'fail', 'cast_ray: diffuse': 'pass'},
                              ['D5 cast_ray: specular']),
+    # p_e from the first point found, not the nearest: dark where the light is.
     'blair-pe-of-first-hit': ({'cast_all_rays: Part 3, small view': 'pass',
+                               'cast_ray: diffuse': 'fail',
                                'cast_all_rays: Part 4, small view': 'fail'},
-                              ['D4 cast_all_rays: Part 4, small view']),
+                              ['D4 cast_ray: diffuse']),
     'blair-shadow-any-distance': ({'cast_ray: shadow': 'fail', 'cast_ray: diffuse': 'pass'},
                                   ['D4 cast_ray: shadow']),
     'blair-usage-cut': ({'ray_caster.py: no arguments': 'fail',

@@ -220,10 +220,12 @@ class TestGrade(unittest.TestCase):
         # The student's own image, pixel for pixel, beside it.
         made = decode_png(read_bytes(picture[:-4] + '-made.png'))
         self.assertEqual(made[:2], (20, 20))
-        # Only the roots' images get pictures: Part 5's depends on Part 4's.
+        # Every image that fails gets its pictures, and nothing else does.
+        failing = [name for name, verdict in self.verdicts('alex-rounds').items()
+                   if name.split(' ', 1)[1] not in ('ray_caster.py: no arguments',)]
+        stems = [re.sub(r'[^a-z0-9]+', '-', name.lower()).strip('-') for name in failing]
         self.assertEqual(sorted(os.listdir(folder)),
-                         ['d4-cast-all-rays-part-4-small-view-made.png',
-                          'd4-cast-all-rays-part-4-small-view.png'])
+                         sorted(stem + end for stem in stems for end in ('.png', '-made.png')))
         self.assertFalse(os.path.exists(os.path.join(self.grades, 'students', 'project')))
 
     def test_the_class_summary_and_gradebook(self):
@@ -273,10 +275,11 @@ class TestGrade(unittest.TestCase):
                 book = self.rows[row[0]]
                 self.assertEqual(row[1:10], book[first:first + 9])  # each part's points
                 self.assertEqual(row[10:12], ['%s of %s' % (book[-4], book[-3]), book[-2]])
-        # The rounded student's failing image: three pictures, each a link
-        # to itself.
-        pictures = [src for src in page.images if 'alex-rounds' in src or 'references' in src]
-        self.assertEqual(len(pictures), 3, page.images)
+        # The rounded student's failing images: three pictures each (theirs,
+        # the course's, where they differ), each a link to itself.
+        failing = len(self.verdicts('alex-rounds'))
+        self.assertEqual(len(page.images), 3 * failing, page.images)
+        self.assertLessEqual(set(page.images), set(page.links))
 
     def test_the_students_folders_are_left_as_they_were(self):
         for name, path in self.students.items():

@@ -8,6 +8,7 @@ import io
 import json
 import os
 import shutil
+import signal
 import stat
 import subprocess
 import sys
@@ -157,6 +158,22 @@ class TestGradescope(unittest.TestCase):
             code, found = run(self.root)
         self.assertEqual((code, found['score'], found['output']),
                          (0, 0.0, 'the submission cannot be read: Permission denied'))
+
+    def test_a_grading_stopped_by_a_signal_still_leaves_valid_results(self):
+        # Gradescope ends a run that takes too long with SIGTERM.
+        from classroom import gradescope
+        from engine import processes
+
+        def stopped(folder, options):
+            raise processes.Stopped(signal.SIGTERM)
+        small_submission(self.submission)
+        errors = io.StringIO()
+        with unittest.mock.patch.object(gradescope, '_grade_submission', stopped), \
+                contextlib.redirect_stderr(errors):
+            code, found = run(self.root)
+        self.assertEqual((code, errors.getvalue()), (143, 'grade: terminated\n'))
+        self.assertEqual((found['score'], found['tests'], found['output']),
+                         (0.0, [], 'the grading was stopped (terminated)'))
 
     def test_files_in_a_folder_of_the_submission_are_graded(self):
         # As students zip the folder their files are in.
