@@ -126,6 +126,7 @@ def _number_cell(value, text=None, short=False):
 
 
 def _attribute(text):
+    """Return text escaped for an attribute's value."""
     return html.escape(text, quote=True)
 
 

@@ -127,6 +127,7 @@ check('1', 'Vector', ['data.Vector.__init__'])(
 
 @check('1', 'Ray', ['data.Ray.__init__'])
 def _ray(s):
+    """Ray(pt, dir) keeps the Point and Vector it is given."""
     def make():
         return s.make('Ray', s.known(s.point(1.0, 2.0, 3.0), 'pt'),
                       s.known(s.vector(4.0, 5.0, 6.0), 'dir'))
@@ -137,6 +138,7 @@ def _ray(s):
 
 @check('1', 'Sphere', ['data.Sphere.__init__'])
 def _sphere(s):
+    """Sphere(center, radius, ...) keeps its centre and radius."""
     return [Ask('Sphere(Point(1, 2, 3), 4.5, ...)',
                 lambda: s.sphere(s.known(s.point(1.0, 2.0, 3.0), 'center'), 4.5),
                 Attributes((('center', Given('center', Xyz('Point', 1.0, 2.0, 3.0))),
@@ -161,6 +163,7 @@ def _eq_check(kind, make, same, different):
 
 
 def _made(kind):
+    """Return a maker of data.kind(*args) for _eq_check."""
     return lambda s, *args: s.make(kind, *args)
 
 
@@ -172,6 +175,7 @@ check('2', 'Vector.__eq__', ['data.Vector.__eq__'])(
 
 
 def _make_ray(s, origin, direction):
+    """Return the student's Ray from plain numbers."""
     return s.make('Ray', s.point(*origin), s.vector(*direction))
 
 
@@ -181,6 +185,7 @@ check('2', 'Ray.__eq__', ['data.Ray.__eq__'])(_eq_check(
 
 
 def _make_sphere(s, center, radius):
+    """Return the student's Sphere of a centre and a radius."""
     return s.sphere(s.point(*center), radius)
 
 
@@ -205,6 +210,7 @@ def _keeping(s, given, made):
 
 @check('2', 'scale_vector', ['vector_math.scale_vector'])
 def _scale_vector(s):
+    """scale_vector scales each component, into a new Vector."""
     # The assignment's example: <1, 2, 3> scaled by 1.5 is <1.5, 3, 4.5>, a
     # new vector.
     given, text = {}, 'scale_vector(Vector(1, 2, 3), 1.5)'
@@ -216,6 +222,7 @@ def _scale_vector(s):
 
 @check('2', 'dot_vector', ['vector_math.dot_vector'])
 def _dot_vector(s):
+    """dot_vector sums the products of the components."""
     # 1*4 + 2*(-5) + 3*6 = 12
     return [Ask('dot_vector(Vector(1, 2, 3), Vector(4, -5, 6))',
                 lambda: s.call('vector_math', 'dot_vector', s.vector(1.0, 2.0, 3.0),
@@ -225,6 +232,7 @@ def _dot_vector(s):
 
 @check('2', 'length_vector', ['vector_math.length_vector'])
 def _length_vector(s):
+    """length_vector is the square root of the vector with itself."""
     # sqrt(4 + 9 + 36) = 7
     return [Ask('length_vector(Vector(2, 3, 6))',
                 lambda: s.call('vector_math', 'length_vector', s.vector(2.0, 3.0, 6.0)),
@@ -233,6 +241,7 @@ def _length_vector(s):
 
 @check('2', 'normalize_vector', ['vector_math.normalize_vector'])
 def _normalize_vector(s):
+    """normalize_vector scales to length 1, into a new Vector."""
     # <2, 3, 6> / 7, a new vector
     given, text = {}, 'normalize_vector(Vector(2, 3, 6))'
     return [Ask(text, lambda: s.call('vector_math', 'normalize_vector',
@@ -243,6 +252,7 @@ def _normalize_vector(s):
 
 @check('2', 'difference_point', ['vector_math.difference_point'])
 def _difference_point(s):
+    """difference_point subtracts the second point, giving a Vector."""
     # (9, 0, 1) - (1, 2, 3), a Vector
     return [Ask('difference_point(Point(9, 0, 1), Point(1, 2, 3))',
                 lambda: s.call('vector_math', 'difference_point', s.point(9.0, 0.0, 1.0),
@@ -252,6 +262,7 @@ def _difference_point(s):
 
 @check('2', 'difference_vector', ['vector_math.difference_vector'])
 def _difference_vector(s):
+    """difference_vector subtracts the second vector."""
     return [Ask('difference_vector(Vector(9, 0, 1), Vector(1, 2, 3))',
                 lambda: s.call('vector_math', 'difference_vector', s.vector(9.0, 0.0, 1.0),
                                s.vector(1.0, 2.0, 3.0)),
@@ -260,6 +271,7 @@ def _difference_vector(s):
 
 @check('2', 'translate_point', ['vector_math.translate_point'])
 def _translate_point(s):
+    """translate_point moves a point along a vector, into a new Point."""
     # The assignment's example: (9, 0, 1) along <1, 2, 3> is (10, 2, 4), a
     # new point.
     given, text = {}, 'translate_point(Point(9, 0, 1), Vector(1, 2, 3))'
@@ -272,6 +284,7 @@ def _translate_point(s):
 
 @check('2', 'vector_from_to', ['vector_math.vector_from_to'])
 def _vector_from_to(s):
+    """vector_from_to is the Vector from the first point to the second."""
     # to - from: (9, 0, 1) - (1, 2, 3)
     return [Ask('vector_from_to(Point(1, 2, 3), Point(9, 0, 1))',
                 lambda: s.call('vector_math', 'vector_from_to', s.point(1.0, 2.0, 3.0),
@@ -299,11 +312,13 @@ INTERSECTIONS = [
 
 
 def _coordinates(values):
+    """Return numbers as a message shows a point: (1, 2, 3)."""
     return '(%s)' % ', '.join('%g' % v for v in values)
 
 
 @check('3', 'sphere_intersection_point', ['collisions.sphere_intersection_point'])
 def _sphere_intersection_point(s):
+    """sphere_intersection_point on each of INTERSECTIONS."""
     asked = []
     for text, (origin, direction), (center, radius), expected in INTERSECTIONS:
         call = 'sphere_intersection_point(Ray(%s, <%s>), sphere at %s radius %g) [%s]' % (
@@ -325,6 +340,7 @@ def _three_spheres(s):
 
 @check('3', 'find_intersection_points', ['collisions.find_intersection_points'])
 def _find_intersection_points(s):
+    """find_intersection_points keeps the pairs met, in the list's order."""
     # Along z from -10: the first and third spheres are met, the second not,
     # in the order of the list.
     return [Ask('find_intersection_points([spheres at z 0, at x 5, at z 5], ray along z '
@@ -341,6 +357,7 @@ def _find_intersection_points(s):
 
 @check('3', 'sphere_normal_at_point', ['collisions.sphere_normal_at_point'])
 def _sphere_normal_at_point(s):
+    """sphere_normal_at_point is the unit vector from the centre out."""
     def normal(center, radius, at):
         return lambda: s.call('collisions', 'sphere_normal_at_point',
                               s.sphere(s.point(*center), radius), s.point(*at))
@@ -370,6 +387,7 @@ check('D3', 'Finish.__eq__', ['data.Finish.__eq__'])(_eq_check(
 
 @check('D4', 'Light', ['data.Light.__init__'])
 def _light(s):
+    """Light(pt, color) keeps the Point and Color it is given."""
     def make():
         return s.make('Light', s.known(s.point(-100.0, 100.0, -100.0), 'pt'),
                       s.known(s.color(1.5, 1.5, 1.5), 'color'))
@@ -379,6 +397,7 @@ def _light(s):
 
 
 def _make_light(s, at, color):
+    """Return the student's Light from plain numbers."""
     return s.make('Light', s.point(*at), s.color(*color))
 
 
@@ -414,6 +433,7 @@ def cast_one(s, spheres, ambient=(1.0, 1.0, 1.0), light_at=LIGHT_AT, eye=EYE):
 
 
 def lit_sphere(s, finish):
+    """Return the unit sphere of the lit scene, of colour SURFACE, with finish."""
     return s.sphere(s.point(0.0, 0.0, 0.0), 1.0, SURFACE, finish)
 
 
@@ -421,6 +441,7 @@ def lit_sphere(s, finish):
 # the checks whose failure is likely its own cause).
 @check('D1', 'cast_ray: hit or miss', ['cast.cast_ray'])
 def _cast_ray_hit(s):
+    """cast_ray: a sphere's colour where the ray meets one, white where not."""
     def black():
         return [s.sphere(s.point(0.0, 0.0, 0.0), 1.0, (0.0, 0.0, 0.0), (0.2, 0.4, 0.0, 0.05))]
     return [Ask('cast_ray(a ray that meets a black sphere, finish with specular 0)',
@@ -432,6 +453,7 @@ def _cast_ray_hit(s):
 
 @check('D2', 'cast_ray: the nearest sphere', ['cast.cast_ray'], after=('cast_ray: hit or miss',))
 def _cast_ray_nearest(s):
+    """cast_ray: the colour of the nearest sphere, whatever the list's order."""
     # Finish ambient 1, no diffuse or specular, white ambient light: the
     # colour of the sphere met first, whatever the order of the list.
     def spheres(near_first):
@@ -445,6 +467,7 @@ def _cast_ray_nearest(s):
 
 @check('D3', 'cast_ray: ambient', ['cast.cast_ray'], after=('cast_ray: the nearest sphere',))
 def _cast_ray_ambient(s):
+    """cast_ray: the ambient term, colour x finish ambient x ambient light."""
     # colour x finish ambient x ambient light:
     # (0.5 x 0.3 x 0.8, 0.4 x 0.3 x 1.0, 0.2 x 0.3 x 0.5)
     return [Ask('cast_ray(ambient 0.3, no diffuse, no specular, ambient light (0.8, 1, 0.5))',
@@ -463,6 +486,7 @@ JUST_BEHIND_AT = (0.0, 99.5, 8.99)
 
 @check('D4', 'cast_ray: diffuse', ['cast.cast_ray'], after=('cast_ray: ambient',))
 def _cast_ray_diffuse(s):
+    """cast_ray: the diffuse term, and none where the light is behind."""
     finish = (0.2, 0.5, 0.0, 0.05)
     return [Ask('cast_ray(L_dot_N 0.8, diffuse 0.5, light (1, 1.5, 2))',
                 lambda: cast_one(s, [lit_sphere(s, finish)]), Rgb(*LIT)),
@@ -481,6 +505,7 @@ def _cast_ray_diffuse(s):
 
 @check('D4', 'cast_ray: shadow', ['cast.cast_ray'], after=('cast_ray: diffuse',))
 def _cast_ray_shadow(s):
+    """cast_ray: no diffuse where a sphere is between p_e and the light."""
     # A sphere halfway from p_e to the light blocks it; one as far again
     # beyond the light does not. Specular 0: only the diffuse term shows.
     finish = (0.2, 0.5, 0.0, 0.05)
@@ -496,6 +521,7 @@ def _cast_ray_shadow(s):
 
 @check('D5', 'cast_ray: specular', ['cast.cast_ray'], after=('cast_ray: diffuse',))
 def _cast_ray_specular(s):
+    """cast_ray: the specular highlight, intensity ** (1 / roughness)."""
     # R = L_dir - 2 L_dot_N N = <0, 0.6, 0.8>; V_dir = <0, 0, 1>; intensity
     # 0.8, to the power 1 / 0.5: 0.64; light x 0.5 x 0.64 = (0.32, 0.48,
     # 0.64), on top of LIT.
@@ -519,6 +545,7 @@ BEHIND_LIGHT_AT = (0.0, 74.206, 66.892)
 @check('D5', 'cast_ray: no highlight where unlit', ['cast.cast_ray'],
        after=('cast_ray: shadow', 'cast_ray: diffuse'))
 def _cast_ray_no_highlight(s):
+    """cast_ray: no highlight where the light is obscured or behind."""
     # Part 4: an obscured light, or one behind the surface, "does not
     # contribute to the color of this point"; the highlight is part 5's
     # share of the light. Diffuse 0: only a highlight can show. A highlight

@@ -91,6 +91,108 @@ VISIBILITIES = ('hidden', 'after_due_date', 'after_published', 'visible')
 _NOT_STUDENTS = re.compile(r'^(\.|__MACOSX$|__pycache__$)')
 
 
+def main(argv=None):
+    """Run the grader on argv (sys.argv[1:] by default); return the exit
+    code. Ctrl-C, SIGTERM and SIGHUP end every check's process and remove
+    the temporary copies first."""
+    argv = sys.argv[1:] if argv is None else argv
+    voice = Voice('grade')
+
+    def stopped(stop):
+        voice.warn(stop.message)
+        return stop.code
+    return processes.run_stoppable(lambda: _main(argv, voice), stopped)
+
+
+def _main(argv, voice):
+    """main's work, where an ending signal raises processes.Stopped."""
+    try:
+        options = parse_arguments(argv)
+        if options.help:
+            return EXIT_OK if voice.say(__doc__.strip() + '\n\n' + USAGE) else EXIT_FAILED
+        if options.bundle is not None:
+            from . import gradescope
+            return gradescope.write_bundle(options, voice)
+        if options.gradescope:
+            from . import gradescope
+            return gradescope.run_autograder(options, voice)
+        return grade(options, voice)
+    except UsageError as error:
+        if str(error):
+            voice.warn(str(error))
+        Voice(None).plain(USAGE)
+        return EXIT_USAGE
+    except OSError as error:
+        voice.warn(one_line(error.strerror or error))
+        return EXIT_USAGE
+
+
+def grade(options, voice):
+    """Grade what options names; return the exit code."""
+    output = options.output
+    entries, class_mode = students_in(options.path, output)
+    if class_mode and output is None:
+        output = 'grades'
+    for entry in entries:
+        if output is not None and _inside(output, entry.folder):
+            raise UsageError('-o %s is inside the folder of %s: choose another'
+                             % (name_shown(output), name_shown(entry.name)))
+    if output is not None:
+        try:
+            os.makedirs(output, exist_ok=True)
+        except OSError as error:
+            raise UsageError('cannot make %s: %s' % (name_shown(output), error.strerror))
+    out = Output(output, class_mode, voice, References(SAMPLES))
+    summaries = []
+
+    def on_graded(entry, outcomes):
+        lines, causes = student_report(entry, outcomes, out.hints(entry.name))
+        summaries.append((entry, outcomes, causes))
+        if class_mode:
+            out.write(os.path.join(output, 'students', file_name(entry.name) + '.txt'),
+                      '\n'.join(lines) + '\n')
+            voice.say('%s: %s' % (name_shown(entry.name),
+                                  report.summary(report.tally(outcomes), causes)))
+        else:
+            voice.say('\n'.join(lines))
+    grade_all(entries, options, out.references, on_graded)
+    if class_mode:
+        _write_class(output, summaries, options, out, voice)
+    if out.failed:
+        return EXIT_USAGE
+    passing = sum(1 for _, outcomes, _ in summaries
+                  if all(o.verdict == 'pass' for _, o in outcomes))
+    return EXIT_OK if passing == len(summaries) else EXIT_FAILED
+
+
+def _write_class(output, summaries, options, out, voice):
+    """Write the gradebook and the class page, and say where they are."""
+    book = os.path.join(output, 'gradebook.csv')
+    try:
+        write_gradebook(book, [(entry.name, outcomes, entry.note)
+                               for entry, outcomes, _ in summaries], options.points)
+    except OSError as error:
+        out.failed = True
+        voice.warn('cannot write %s' % name_shown(book), error.strerror or str(error))
+    index = os.path.join(output, 'index.html')
+    try:
+        page = classpage.page([(entry.name, outcomes, causes)
+                               for entry, outcomes, causes in summaries],
+                              options.points, out.pictures)
+    except Exception as error:  # a fault of the grader's: the rest is written
+        out.failed = True
+        voice.warn('cannot make %s' % name_shown(index), one_line(error))
+    else:
+        out.write(index, page)
+    passing = sum(1 for _, outcomes, _ in summaries
+                  if all(o.verdict == 'pass' for _, o in outcomes))
+    voice.say('%d students, %d passing every check; gradebook: %s, class page: %s, '
+              'reports in %s' % (len(summaries), passing, name_shown(book), name_shown(index),
+                                 name_shown(os.path.join(output, 'students'))))
+
+
+# ---------------------------------------------------------------- the command line
+
 class UsageError(ValueError):
     """The command line cannot be used: the message says why."""
 
@@ -244,6 +346,7 @@ def _holds_assignment(folder):
 
 
 def _same_folder(first, second):
+    """Return True when both paths name the same folder."""
     return os.path.realpath(first) == os.path.realpath(second)
 
 
@@ -285,18 +388,21 @@ class Grading:
     pool of threads that each run one check's process and judge what it
     left."""
 
-    def __init__(self, entry, context, pool, only=None):
+    def __init__(self, entry, context, only=None):
         self.entry, self.context = entry, context
         self.checks = [(index, check) for index, check in enumerate(contract.all_checks())
                        if only is None or check.name in only]
-        self.temporary = self.copy = None
-        if entry.files is None:  # nothing to run: every check says why
-            self.futures = None
+        self.temporary = self.copy = self.futures = None
+
+    def start(self, pool):
+        """Copy the student's files and submit each check to pool (nothing
+        to run for a student without files: every check says why)."""
+        if self.entry.files is None:
             return
         self.temporary = tempfile.mkdtemp(prefix='grade-')
         self.copy = os.path.join(self.temporary, 'student')
         os.mkdir(self.copy)
-        copy_student(entry.files, self.copy)
+        copy_student(self.entry.files, self.copy)
         self.futures = [pool.submit(self._run, index, check) for index, check in self.checks]
 
     def _run(self, index, check):
@@ -310,6 +416,7 @@ class Grading:
                            frozenset(), None)
 
     def _check(self, index, check):
+        """Return the Outcome of one check, run and judged."""
         context = self.context
         work = os.path.join(self.temporary, 'check%02d' % index)
         os.mkdir(work)
@@ -365,29 +472,39 @@ def grade_all(entries, options, references, on_graded, only=None):
     call on_graded(entry, outcomes) for each in order as it finishes (in
     this thread); return [(entry, outcomes)]."""
     graded, gradings = [], []
-    with sandbox.Sandbox() as box, \
-            concurrent.futures.ThreadPoolExecutor(max_workers=options.jobs) as pool:
-        context = Context(options, box, references, sandbox.processes_limit(PROCESS_MARGIN))
-        try:
-            # The pool's threads start with the ending signals held, and keep
-            # them held, so that Ctrl-C and the rest reach this thread, which
-            # waits for the outcomes, and never a thread waiting for a check.
-            with processes.signals_held():
-                for entry in entries:
-                    gradings.append(Grading(entry, context, pool,
-                                            None if only is None else only[entry.name]))
+    box, pool = sandbox.Sandbox(), None
+    try:
+        # The pool's threads start with the ending signals held, and keep
+        # them held, so that Ctrl-C and the rest reach this thread, which
+        # waits for the outcomes, and never a thread waiting for a check;
+        # until all has started, a signal waits, so that all is ended.
+        with processes.signals_held():
+            box.__enter__()
+            pool = concurrent.futures.ThreadPoolExecutor(max_workers=options.jobs)
+            context = Context(options, box, references,
+                              sandbox.processes_limit(PROCESS_MARGIN))
+            for entry in entries:
+                gradings.append(Grading(entry, context,
+                                        None if only is None else only[entry.name]))
+                gradings[-1].start(pool)
+        for grading in gradings:
+            outcomes = grading.outcomes()
+            graded.append((grading.entry, outcomes))
+            on_graded(grading.entry, outcomes)
+    except BaseException:
+        with processes.signals_held():
+            box.stop()
+        raise
+    finally:
+        # Only once no thread runs a check are the copies removed (one that
+        # ran on would write into a folder being removed); a further signal
+        # waits until then.
+        with processes.signals_held():
+            if pool is not None:
+                pool.shutdown(wait=True)
+            box.__exit__(None, None, None)
             for grading in gradings:
-                outcomes = grading.outcomes()
-                graded.append((grading.entry, outcomes))
-                on_graded(grading.entry, outcomes)
-        except BaseException:
-            with processes.signals_held():
-                box.stop()
-            raise
-        finally:
-            with processes.signals_held():
-                for grading in gradings:
-                    grading.remove()
+                grading.remove()
     return graded
 
 
@@ -480,108 +597,6 @@ def student_report(entry, outcomes, hints):
     if entry.note:
         lines.insert(1, '(%s)' % one_line(entry.note))
     return lines, causes
-
-
-# ---------------------------------------------------------------- main
-
-def grade(options, voice):
-    """Grade what options names; return the exit code."""
-    output = options.output
-    entries, class_mode = students_in(options.path, output)
-    if class_mode and output is None:
-        output = 'grades'
-    for entry in entries:
-        if output is not None and _inside(output, entry.folder):
-            raise UsageError('-o %s is inside the folder of %s: choose another'
-                             % (name_shown(output), name_shown(entry.name)))
-    if output is not None:
-        try:
-            os.makedirs(output, exist_ok=True)
-        except OSError as error:
-            raise UsageError('cannot make %s: %s' % (name_shown(output), error.strerror))
-    out = Output(output, class_mode, voice, References(SAMPLES))
-    summaries = []
-
-    def on_graded(entry, outcomes):
-        lines, causes = student_report(entry, outcomes, out.hints(entry.name))
-        summaries.append((entry, outcomes, causes))
-        if class_mode:
-            out.write(os.path.join(output, 'students', file_name(entry.name) + '.txt'),
-                      '\n'.join(lines) + '\n')
-            voice.say('%s: %s' % (name_shown(entry.name),
-                                  report.summary(report.tally(outcomes), causes)))
-        else:
-            voice.say('\n'.join(lines))
-    grade_all(entries, options, out.references, on_graded)
-    if class_mode:
-        _write_class(output, summaries, options, out, voice)
-    if out.failed:
-        return EXIT_USAGE
-    passing = sum(1 for _, outcomes, _ in summaries
-                  if all(o.verdict == 'pass' for _, o in outcomes))
-    return EXIT_OK if passing == len(summaries) else EXIT_FAILED
-
-
-def _write_class(output, summaries, options, out, voice):
-    """Write the gradebook and the class page, and say where they are."""
-    book = os.path.join(output, 'gradebook.csv')
-    try:
-        write_gradebook(book, [(entry.name, outcomes, entry.note)
-                               for entry, outcomes, _ in summaries], options.points)
-    except OSError as error:
-        out.failed = True
-        voice.warn('cannot write %s' % name_shown(book), error.strerror or str(error))
-    index = os.path.join(output, 'index.html')
-    try:
-        page = classpage.page([(entry.name, outcomes, causes)
-                               for entry, outcomes, causes in summaries],
-                              options.points, out.pictures)
-    except Exception as error:  # a fault of the grader's: the rest is written
-        out.failed = True
-        voice.warn('cannot make %s' % name_shown(index), one_line(error))
-    else:
-        out.write(index, page)
-    passing = sum(1 for _, outcomes, _ in summaries
-                  if all(o.verdict == 'pass' for _, o in outcomes))
-    voice.say('%d students, %d passing every check; gradebook: %s, class page: %s, '
-              'reports in %s' % (len(summaries), passing, name_shown(book), name_shown(index),
-                                 name_shown(os.path.join(output, 'students'))))
-
-
-def main(argv=None):
-    """Run the grader on argv (sys.argv[1:] by default); return the exit
-    code. Ctrl-C, SIGTERM and SIGHUP end every check's process and remove
-    the temporary copies first."""
-    argv = sys.argv[1:] if argv is None else argv
-    voice = Voice('grade')
-
-    def stopped(stop):
-        voice.warn(stop.message)
-        return stop.code
-    return processes.run_stoppable(lambda: _main(argv, voice), stopped)
-
-
-def _main(argv, voice):
-    """main's work, where an ending signal raises processes.Stopped."""
-    try:
-        options = parse_arguments(argv)
-        if options.help:
-            return EXIT_OK if voice.say(__doc__.strip() + '\n\n' + USAGE) else EXIT_FAILED
-        if options.bundle is not None:
-            from . import gradescope
-            return gradescope.write_bundle(options, voice)
-        if options.gradescope:
-            from . import gradescope
-            return gradescope.run_autograder(options, voice)
-        return grade(options, voice)
-    except UsageError as error:
-        if str(error):
-            voice.warn(str(error))
-        Voice(None).plain(USAGE)
-        return EXIT_USAGE
-    except OSError as error:
-        voice.warn(one_line(error.strerror or error))
-        return EXIT_USAGE
 
 
 if __name__ == '__main__':

@@ -136,6 +136,7 @@ WALL_FACTOR, WALL_SPARE = 4, 10
 
 
 def _signal_name(number):
+    """Return a signal's name (SIGKILL), or its number."""
     try:
         return signal.Signals(number).name
     except ValueError:
@@ -230,15 +231,18 @@ def _close(answer, value):
 
 
 def _attributes(answer):
+    """Return a described object's attributes ({} for another answer)."""
     found = answer.get('attributes') if isinstance(answer, dict) else None
     return found if isinstance(found, dict) else {}
 
 
 def _class_of(answer):
+    """Return a described object's class name, or None."""
     return answer.get('class') if isinstance(answer, dict) else None
 
 
 def _values(answer, names, values):
+    """Return True when the attributes names hold values, each close."""
     attributes = _attributes(answer)
     return all(_close(attributes.get(name), value) for name, value in zip(names, values))
 
@@ -264,10 +268,12 @@ def wanted(expected):
 
 
 def _number(value):
+    """Return a number as a message shows it, short."""
     return '%.10g' % value
 
 
 def _xyz(kind, values):
+    """Return x, y, z as a message shows a point (x, y, z) or vector <x, y, z>."""
     shape = '<%s>' if kind == 'Vector' else '(%s)'
     return shape % ', '.join(map(_number, values))
 
@@ -385,6 +391,7 @@ def _judge_malformed(expected, said, ran, references):
 
 
 def _malformed_said(lines):
+    """Return the course's messages for malformed lines."""
     return ', '.join('"malformed sphere on line %d ... skipping"' % n for n in lines)
 
 

@@ -62,6 +62,112 @@ SUBJECTS = frozenset(subject for found in contract.all_checks()
                      for subject in getattr(found, 'subjects', ()))
 
 
+def main(argv, token):
+    """Run the check or program that argv[0] (the settings, JSON) names,
+    sending answers with token (see run)."""
+    run(json.loads(argv[0]), token)
+
+
+def run(settings, token):
+    """Run the check or program settings name, sending answers with token,
+    then end the process: a program as python ends, its files closed and
+    flushed; a function check at once, no exit handler of the student's
+    running. Standard input has been read to its end (sandbox.BOOT, serve):
+    the student's input() finds it empty."""
+    set_limits(*settings['limits'])
+    give_builtins()
+    channel = Channel(settings['channel'], token)
+    _STUDENT[0] = settings['student']
+    sys.path.insert(0, settings['student'])
+    trace_calls(Calls(settings['student'], channel))
+    if settings['mode'] == 'program':
+        code = run_program(settings, channel)
+        sys.settrace(None)
+        sys.exit(code)
+    run_check(settings, channel)
+    sys.settrace(None)
+    os._exit(0)
+
+
+def ask_questions(check, student, channel):
+    """Run each question of check on student, sending its answer as it
+    comes; a TimedOut is sent as the answer, then raised again."""
+    for number, question in enumerate(check.ask(student)):
+        record = {'q': number}
+        student.labels, student.kept = {}, []
+        captured = io.TextIOWrapper(io.BytesIO(), encoding='utf-8', errors='replace')
+        saved = sys.stdout, sys.stderr
+        sys.stdout = sys.stderr = captured
+        try:
+            record['answer'] = describe(question.run(), student.labels)
+        except TimedOut as timed_out:
+            record['timed out'] = timed_out.args[0]
+            raise
+        except Missing as missing:
+            record['missing'] = str(missing)
+        except ModuleFailed as failed:
+            record['module'], record['error'] = failed.module, failed.error
+        except BaseException as error:
+            record['raised'] = describe_error(error, student.directory)
+        finally:
+            sys.stdout, sys.stderr = saved
+            channel.send(record)
+
+
+def run_check(settings, channel):
+    """Run the function check settings['index'] on the student."""
+    check = contract.all_checks()[settings['index']]
+    try:
+        ask_questions(check, Student(settings['student'], settings['samples']), channel)
+    except TimedOut:
+        pass
+
+
+def run_program(settings, channel):
+    """Run the student's program as python runs a script given by name:
+    as __main__, its folder first on the module path; return the exit
+    code (1 after an exception, which is printed as python prints it)."""
+    path = settings['program']
+    main = types.ModuleType('__main__')
+    main.__file__, main.__builtins__ = path, builtins
+    sys.modules['__main__'] = main
+    sys.argv = [os.path.basename(path)] + list(settings['args'])
+    try:
+        with open(path, 'rb') as stream:
+            source = stream.read()
+        exec(compile(source, path, 'exec'), main.__dict__)
+    except SystemExit as leaving:
+        where = describe_error(leaving, settings['student'])
+        if where['where'] and where['where'][2] == '<module>' and where['where'][0] != \
+                os.path.basename(path):  # a module the program imports ended it
+            channel.send({'exited': where})
+        return _exit_code(leaving)
+    except TimedOut as timed_out:
+        channel.send({'timed out': timed_out.args[0]})
+        os._exit(1)
+    except BaseException as error:
+        channel.send({'raised': describe_error(error, settings['student'])})
+        traceback.print_exc()
+        return 1
+    return 0
+
+
+def _exit_code(leaving):
+    """Return the exit code a SystemExit gives, as python gives it."""
+    value = leaving.code
+    if value is None:
+        return 0
+    if isinstance(value, int):
+        return value & 0xff
+    try:
+        print(value, file=sys.stderr)
+    except BaseException:
+        pass
+    return 1
+
+
+# ---------------------------------------------------------------- what can go wrong
+
 class TimedOut(BaseException):
     """The CPU time is up (raised by the SIGXCPU handler; a BaseException,
     so that a student's except Exception does not swallow it): where the
@@ -249,6 +355,7 @@ def describe(value, labels, depth=0):
 
 
 def _describe(value, labels, depth):
+    """describe's work, where what the student's code raises goes up."""
     if value is None or value is True or value is False:
         return value
     if id(value) in labels:
@@ -275,6 +382,7 @@ def _describe(value, labels, depth):
 
 
 def _class_name(value):
+    """Return the name of value's class, cut short ('?' if it is no text)."""
     name = type(value).__name__
     return name[:TEXT_MOST] if isinstance(name, str) else '?'
 
@@ -425,6 +533,7 @@ def trace_calls(calls):
 
 
 def _stop_tracing(*ignored):
+    """Stop tracing calls (a signal handler, or after a fork)."""
     sys.settrace(None)
 
 
@@ -458,105 +567,3 @@ class Channel:
             pass
 
 
-def ask_questions(check, student, channel):
-    """Run each question of check on student, sending its answer as it
-    comes; a TimedOut is sent as the answer, then raised again."""
-    for number, question in enumerate(check.ask(student)):
-        record = {'q': number}
-        student.labels, student.kept = {}, []
-        captured = io.TextIOWrapper(io.BytesIO(), encoding='utf-8', errors='replace')
-        saved = sys.stdout, sys.stderr
-        sys.stdout = sys.stderr = captured
-        try:
-            record['answer'] = describe(question.run(), student.labels)
-        except TimedOut as timed_out:
-            record['timed out'] = timed_out.args[0]
-            raise
-        except Missing as missing:
-            record['missing'] = str(missing)
-        except ModuleFailed as failed:
-            record['module'], record['error'] = failed.module, failed.error
-        except BaseException as error:
-            record['raised'] = describe_error(error, student.directory)
-        finally:
-            sys.stdout, sys.stderr = saved
-            channel.send(record)
-
-
-def run_check(settings, channel):
-    """Run the function check settings['index'] on the student."""
-    check = contract.all_checks()[settings['index']]
-    try:
-        ask_questions(check, Student(settings['student'], settings['samples']), channel)
-    except TimedOut:
-        pass
-
-
-def run_program(settings, channel):
-    """Run the student's program as python runs a script given by name:
-    as __main__, its folder first on the module path; return the exit
-    code (1 after an exception, which is printed as python prints it)."""
-    path = settings['program']
-    main = types.ModuleType('__main__')
-    main.__file__, main.__builtins__ = path, builtins
-    sys.modules['__main__'] = main
-    sys.argv = [os.path.basename(path)] + list(settings['args'])
-    try:
-        with open(path, 'rb') as stream:
-            source = stream.read()
-        exec(compile(source, path, 'exec'), main.__dict__)
-    except SystemExit as leaving:
-        where = describe_error(leaving, settings['student'])
-        if where['where'] and where['where'][2] == '<module>' and where['where'][0] != \
-                os.path.basename(path):  # a module the program imports ended it
-            channel.send({'exited': where})
-        return _exit_code(leaving)
-    except TimedOut as timed_out:
-        channel.send({'timed out': timed_out.args[0]})
-        os._exit(1)
-    except BaseException as error:
-        channel.send({'raised': describe_error(error, settings['student'])})
-        traceback.print_exc()
-        return 1
-    return 0
-
-
-def _exit_code(leaving):
-    """Return the exit code a SystemExit gives, as python gives it."""
-    value = leaving.code
-    if value is None:
-        return 0
-    if isinstance(value, int):
-        return value & 0xff
-    try:
-        print(value, file=sys.stderr)
-    except BaseException:
-        pass
-    return 1
-
-
-def main(argv, token):
-    """Run the check or program that argv[0] (the settings, JSON) names,
-    sending answers with token (see run)."""
-    run(json.loads(argv[0]), token)
-
-
-def run(settings, token):
-    """Run the check or program settings name, sending answers with token,
-    then end the process: a program as python ends, its files closed and
-    flushed; a function check at once, no exit handler of the student's
-    running. Standard input has been read to its end (sandbox.BOOT, serve):
-    the student's input() finds it empty."""
-    set_limits(*settings['limits'])
-    give_builtins()
-    channel = Channel(settings['channel'], token)
-    _STUDENT[0] = settings['student']
-    sys.path.insert(0, settings['student'])
-    trace_calls(Calls(settings['student'], channel))
-    if settings['mode'] == 'program':
-        code = run_program(settings, channel)
-        sys.settrace(None)
-        sys.exit(code)
-    run_check(settings, channel)
-    sys.settrace(None)
-    os._exit(0)

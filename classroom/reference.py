@@ -29,6 +29,7 @@ _SMALL_64X48 = (-10.0, 10.0, -7.5, 7.5, 64, 48)
 
 
 def _default(scene, view):
+    """Return the Setting of scene at view with every other default."""
     return Setting(scene, view, contract.DEFAULT_EYE, contract.DEFAULT_LIGHT,
                    contract.DEFAULT_AMBIENT)
 
@@ -56,6 +57,7 @@ class References(dict):
 
 
 def _read(samples, name):
+    """Return the bytes of a file of the samples; raise OSError."""
     with open(os.path.join(samples, *name.split('/')), 'rb') as stream:
         return stream.read()
 

@@ -49,41 +49,6 @@ _MISSING_FILE = re.compile(r'no (\S+\.py)$')
 COLUMN = 46  # the width of a report line's check name
 
 
-def python2(error):
-    """Return the Python 2 construct an exception description shows (its
-    name and line, as 'print statement at line 5'), or None."""
-    syntax = error.get('syntax') if isinstance(error, dict) else None
-    if isinstance(syntax, list) and len(syntax) == 4:
-        _, line, text, message = syntax
-        if "Missing parentheses in call to 'print'" in str(message):
-            return 'print statement at line %s' % line
-        for pattern, construct in _PYTHON2_LINES:
-            if pattern.search(str(text)):
-                return '%s at line %s' % (construct, line)
-        return None
-    found = re.match(r"NameError: name '(\w+)' is not defined", str(error.get('line', '')))
-    if found and found.group(1) in _PYTHON2_NAMES and error.get('where'):
-        return '%s at line %s' % (found.group(1), error['where'][1])
-    return None
-
-
-def file_cause(broken):
-    """Return the Cause of a file that cannot be imported, costing nothing
-    yet."""
-    name, error = broken
-    construct = python2(error)
-    missing = re.match(r"ModuleNotFoundError: No module named '(\w+)'", str(error.get('line')))
-    if missing and missing.group(1) + '.py' in contract.FILES:
-        module = missing.group(1) + '.py'
-        return Cause('there is no %s, which %s imports' % (module, name_shown(name)), None, [],
-                     '%s, which is missing' % module)
-    if construct:
-        return Cause('%s is Python 2 code: %s' % (name_shown(name), construct), None, [],
-                     '%s, which is Python 2 code' % name_shown(name))
-    return Cause('%s cannot be imported: %s' % (name_shown(name), error_line(error)), None, [],
-                 '%s, which cannot be imported' % name_shown(name))
-
-
 def root_causes(outcomes):
     """Return (causes, depends): the root causes of the failing checks of
     outcomes ([(check, Outcome)] in the order of the parts), in that
@@ -117,31 +82,6 @@ def root_causes(outcomes):
             roots_of[check.name] = [key]
     return list(found.values()), depends
 
-
-def _depends_on(check, outcome, subject_failed, earlier):
-    """Return the names of the earlier failing checks (the keys of
-    earlier; subject_failed: the first failing check of each subject)
-    this failing check fails through: those it builds on (check.after),
-    those whose subjects the student's code called, the one whose
-    function its error names (_NAMES_A_FUNCTION)."""
-    own = set(getattr(check, 'subjects', ()))
-    through = [name for name in check.after if name in earlier]
-    if isinstance(check, contract.Program) and outcome.differs and outcome.differs.form:
-        return through  # a program's header or words are its own doing
-    for subject in sorted(outcome.called - own):
-        name = subject_failed.get(subject)
-        if name is not None and name not in through:
-            through.append(name)
-    for found in _NAMES_A_FUNCTION.finditer(outcome.detail):
-        function = found.group(1) or found.group(2)
-        for subject, name in subject_failed.items():
-            if (subject.split('.')[-1] == function and subject not in own
-                    and name not in through):
-                through.append(name)
-    return through
-
-
-# ---------------------------------------------------------------- the lines
 
 def report_lines(name, directory, present, outcomes, causes, depends, hints=None):
     """Return the report of one student as lines: who, what to fix first,
@@ -200,3 +140,63 @@ def summary(counts, causes=()):
     if causes:
         text += ' (%d to fix first)' % len(causes)
     return text
+
+
+# ---------------------------------------------------------------- what a cause is
+
+def python2(error):
+    """Return the Python 2 construct an exception description shows (its
+    name and line, as 'print statement at line 5'), or None."""
+    syntax = error.get('syntax') if isinstance(error, dict) else None
+    if isinstance(syntax, list) and len(syntax) == 4:
+        _, line, text, message = syntax
+        if "Missing parentheses in call to 'print'" in str(message):
+            return 'print statement at line %s' % line
+        for pattern, construct in _PYTHON2_LINES:
+            if pattern.search(str(text)):
+                return '%s at line %s' % (construct, line)
+        return None
+    found = re.match(r"NameError: name '(\w+)' is not defined", str(error.get('line', '')))
+    if found and found.group(1) in _PYTHON2_NAMES and error.get('where'):
+        return '%s at line %s' % (found.group(1), error['where'][1])
+    return None
+
+
+def file_cause(broken):
+    """Return the Cause of a file that cannot be imported, costing nothing
+    yet."""
+    name, error = broken
+    construct = python2(error)
+    missing = re.match(r"ModuleNotFoundError: No module named '(\w+)'", str(error.get('line')))
+    if missing and missing.group(1) + '.py' in contract.FILES:
+        module = missing.group(1) + '.py'
+        return Cause('there is no %s, which %s imports' % (module, name_shown(name)), None, [],
+                     '%s, which is missing' % module)
+    if construct:
+        return Cause('%s is Python 2 code: %s' % (name_shown(name), construct), None, [],
+                     '%s, which is Python 2 code' % name_shown(name))
+    return Cause('%s cannot be imported: %s' % (name_shown(name), error_line(error)), None, [],
+                 '%s, which cannot be imported' % name_shown(name))
+
+
+def _depends_on(check, outcome, subject_failed, earlier):
+    """Return the names of the earlier failing checks (the keys of
+    earlier; subject_failed: the first failing check of each subject)
+    this failing check fails through: those it builds on (check.after),
+    those whose subjects the student's code called, the one whose
+    function its error names (_NAMES_A_FUNCTION)."""
+    own = set(getattr(check, 'subjects', ()))
+    through = [name for name in check.after if name in earlier]
+    if isinstance(check, contract.Program) and outcome.differs and outcome.differs.form:
+        return through  # a program's header or words are its own doing
+    for subject in sorted(outcome.called - own):
+        name = subject_failed.get(subject)
+        if name is not None and name not in through:
+            through.append(name)
+    for found in _NAMES_A_FUNCTION.finditer(outcome.detail):
+        function = found.group(1) or found.group(2)
+        for subject, name in subject_failed.items():
+            if (subject.split('.')[-1] == function and subject not in own
+                    and name not in through):
+                through.append(name)
+    return through

@@ -34,6 +34,8 @@ import subprocess
 import sys
 import threading
 
+from engine.processes import signals_held
+
 from .probe import read_regular
 
 # The project's folder, which holds the classroom package the probe is.
@@ -131,7 +133,10 @@ class Sandbox:
         self.reaping = _set_subreaper(True)
         self.before = frozenset(children() or ())
         if can_serve():
-            self.server = Server(self.payload)
+            try:
+                self.server = Server(self.payload)
+            except OSError:  # no process to spare: each check a new one
+                self.server = None
         return self
 
     def __exit__(self, *exception):
@@ -274,7 +279,8 @@ class Server:
         self.pending, self.number, self.gone = {}, 0, False
         self._send(b'%d\n' % len(payload) + payload)
         self.reader = threading.Thread(target=self._read, daemon=True)
-        self.reader.start()
+        with signals_held():  # the ending signals are the main thread's to take
+            self.reader.start()
 
     def run(self, settings, token, work, stdout, stderr, wall):
         """Run a check (see Sandbox.run); return (exit code, CPU seconds,

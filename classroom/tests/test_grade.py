@@ -29,7 +29,7 @@ from .students import files_of, make_project, make_student
 # from the corpus's (students.py) with edits: (the student, [(file, text,
 # what replaces it)]).
 CLASS = {
-    'loops': ('devon', [('data.py', '    return all(', '    while True:\n        pass\n'
+    'loops': ('devon', [('data.py', '    return all(', '    while True: pass\n'
                                                        '    return all(')]),
     'exits_at_import': ('alex', [('utility.py', 'epsilon = 0.00001\n',
                                   'import sys\nepsilon = 0.00001\nsys.exit(3)\n')]),

@@ -19,7 +19,6 @@ import zipfile
 
 from classroom import contract, grade
 
-from engine.tests.support import ROOT
 from .students import make_student
 
 SPEC_KEYS = {'score', 'execution_time', 'output', 'stdout_visibility', 'tests'}
@@ -94,6 +93,18 @@ class TestGradescope(unittest.TestCase):
         self.assertTrue(found['output'].startswith('22 of 47 checks pass: 25 missing'),
                         found['output'])
         self.assertIsInstance(found['execution_time'], float)
+        # The verdicts are the text report's, check for check.
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            grade.main([self.submission, '-t', '1'])
+        marks = {line[13:59].strip(): line[2:12].strip() for line in out.getvalue().splitlines()
+                 if line[2:12].strip() in ('pass', 'FAIL', 'ERROR', 'MISSING', 'TIMED OUT')}
+        self.assertEqual(len(marks), 47)
+        for test in tests:
+            with self.subTest(test=test['name']):
+                mark = marks[test['name'].split(' ', 1)[1]]
+                self.assertEqual(test['status'], 'passed' if mark == 'pass' else 'failed')
+                self.assertTrue(test['output'].startswith(mark), (test['output'], mark))
 
     def test_points_and_visibility_from_the_instructor_s_file(self):
         small_submission(self.submission)

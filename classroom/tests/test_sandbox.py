@@ -17,7 +17,7 @@ import tempfile
 import unittest
 import unittest.mock
 
-from classroom import grade, probe, sandbox
+from classroom import grade, sandbox
 from classroom.reference import References
 
 from engine.tests.support import (ROOT, SAMPLES, processes_naming, setUpModule,
