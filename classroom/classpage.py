@@ -26,6 +26,10 @@ from .text import file_name, name_shown, one_line
 SHOWN_WIDTH = 160
 # A cause is shown whole on the page, up to this many characters.
 CAUSE_MOST = 1000
+# How the page starts (and how the grader tells a page of its own from
+# someone else's, which it does not write over).
+START = b'<!DOCTYPE html>\n<!-- the class page of python -m classroom.grade -->'
+
 
 STYLE = '''
 body { font-family: sans-serif; margin: 1.5em; color: #222; }
@@ -63,7 +67,7 @@ def page(graded, points, pictures):
     """Return the class page of graded, [(name, outcomes, causes)] in the
     order of the names; points, gradebook.Points; pictures, {(name, check
     name): {'made', 'difference', 'reference': path relative to the page}}."""
-    parts = ['<!DOCTYPE html>', '<html lang="en"><head><meta charset="utf-8">',
+    parts = [START.decode('ascii'), '<html lang="en"><head><meta charset="utf-8">',
              '<title>Class report</title>', '<style>%s</style></head><body>' % STYLE,
              '<h1>Class report: %d students</h1>' % len(graded),
              '<p>The gradebook: <a href="gradebook.csv">gradebook.csv</a>. Click a heading '

@@ -43,6 +43,10 @@ PART_TITLES = {'1': 'the data classes', '2': 'equality and the vector functions'
                'D3': 'ambient light', 'D4': 'diffuse light and shadows',
                'D5': 'specular light', 'E': 'the programs'}
 
+# How a program check's argument names a file of the project's samples
+# (samples/sphere.in): the grader makes it that file's path.
+SAMPLE = 'samples/'
+
 # The files a student hands in.
 FILES = ('data.py', 'utility.py', 'vector_math.py', 'collisions.py', 'cast.py',
          'commandline.py', 'ray_caster.py', 'casting_test.py')
@@ -618,7 +622,7 @@ def _flag_words(eye=True, view=True, light=True, ambient=True):
     return words
 
 
-PART5 = 'samples/' + part_scene(5)
+PART5 = SAMPLE + part_scene(5)
 PART5_SMALL = ProgramImage('casting_test/part5_small.ppm', 20, 20, False)
 EVERY_FLAG = 'ray_caster.py: Part 5, every flag given'
 
@@ -635,7 +639,7 @@ program('ray_caster.py: the default view', 'ray_caster.py',
         [PART5] + _flag_words(view=False),
         ProgramImage('casting_test/part5.ppm', 512, 384, False), after=(EVERY_FLAG,))
 program('ray_caster.py: flags in another order', 'ray_caster.py',
-        ['samples/sphere.in', '-ambient', '0.2', '1.0', '0.2', '-eye', '0', '0', '-14',
+        [SAMPLE + 'sphere.in', '-ambient', '0.2', '1.0', '0.2', '-eye', '0', '0', '-14',
          '-view', '-10', '10', '-7.5', '7.5', '64', '48',
          '-light', '-100', '100', '-100', '0.8', '1.5', '0.8'],
         ProgramImage('grading/sphere_light_ambient_64x48.ppm', 64, 48, False),
@@ -643,7 +647,7 @@ program('ray_caster.py: flags in another order', 'ray_caster.py',
 # samples/malformed.in: the assignment's example of a file with bad lines,
 # whose two good lines are sphere.in's spheres.
 program('ray_caster.py: malformed lines', 'ray_caster.py',
-        ['samples/malformed.in', '-view', '-10', '10', '-7.5', '7.5', '64', '48'],
+        [SAMPLE + 'malformed.in', '-view', '-10', '10', '-7.5', '7.5', '64', '48'],
         MalformedLines((1, 3, 4, 6, 7), ProgramImage('grading/sphere_64x48.ppm', 64, 48,
                                                      False)), after=(EVERY_FLAG,))
 program('ray_caster.py: no arguments', 'ray_caster.py', [],

@@ -142,6 +142,8 @@ def grade(options, voice):
             os.makedirs(output, exist_ok=True)
         except OSError as error:
             raise UsageError('cannot make %s: %s' % (name_shown(output), error.strerror))
+        if class_mode:
+            _refuse_others(output)
     out = Output(output, class_mode, voice, References(SAMPLES))
     summaries = []
 
@@ -163,6 +165,26 @@ def grade(options, voice):
     passing = sum(1 for _, outcomes, _ in summaries
                   if all(o.verdict == 'pass' for _, o in outcomes))
     return EXIT_OK if passing == len(summaries) else EXIT_FAILED
+
+
+def _refuse_others(output):
+    """Raise UsageError when the output folder holds a gradebook.csv or an
+    index.html that the grader did not write: they are someone's."""
+    for name, ours in (('gradebook.csv', GRADEBOOK_START), ('index.html', classpage.START)):
+        path = os.path.join(output, name)
+        if os.path.lexists(path):
+            try:
+                with open(path, 'rb') as stream:
+                    mine = stream.read(len(ours)) == ours
+            except OSError:
+                mine = False
+            if not mine:
+                raise UsageError('%s is not the grader\'s: choose another -o'
+                                 % name_shown(path))
+
+
+# How the grader's gradebook starts: its byte order mark, its first column.
+GRADEBOOK_START = '\ufeffstudent,'.encode('utf-8')
 
 
 def _write_class(output, summaries, options, out, voice):
@@ -428,7 +450,7 @@ class Grading:
                 return Outcome('missing', 'no %s' % check.program, None, frozenset(), None)
             seconds *= PROGRAM_FACTOR
             settings.update(mode='program', program=program, args=[
-                os.path.join(SAMPLES, *arg.split('/')[1:]) if arg.startswith('samples/')
+                os.path.join(SAMPLES, *arg.split('/')[1:]) if arg.startswith(contract.SAMPLE)
                 else arg for arg in check.args])
         limits = sandbox.Limits(seconds, context.options.memory_mb << 20, FILE_SIZE,
                                 context.processes)
@@ -581,7 +603,7 @@ def _explain_lines(differs):
 def _relative(word):
     """Return a file of this project (ray_caster.py, samples/...) as the
     user can type it from here; any other word as it is."""
-    if not (word.startswith('samples/') or word == 'ray_caster.py'):
+    if not (word.startswith(contract.SAMPLE) or word == 'ray_caster.py'):
         return word
     path = os.path.relpath(os.path.join(HERE, word))
     return path if not path.startswith('..') else os.path.join(HERE, word)

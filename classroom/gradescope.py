@@ -171,9 +171,9 @@ def bundle_files():
             if name.endswith('.py'):
                 found.append(('%s/%s' % (package, name), os.path.join(ROOT, package, name)))
     samples = set(SETTINGS) | {setting.scene for setting in SETTINGS.values()}
-    samples |= {arg[len('samples/'):] for check in contract.PROGRAMS for arg in check.args
-                if arg.startswith('samples/')}
-    found += [('samples/' + name, os.path.join(ROOT, 'samples', *name.split('/')))
+    samples |= {arg[len(contract.SAMPLE):] for check in contract.PROGRAMS for arg in check.args
+                if arg.startswith(contract.SAMPLE)}
+    found += [(contract.SAMPLE + name, os.path.join(ROOT, 'samples', *name.split('/')))
               for name in sorted(samples)]
     return found
 

@@ -65,7 +65,7 @@ def explain_command(reference_name):
     setting = SETTINGS.get(reference_name)
     if setting is None:
         return None
-    words = ['samples/' + setting.scene]
+    words = [contract.SAMPLE + setting.scene]
     if setting.eye != contract.DEFAULT_EYE:
         words += ['-eye'] + _numbers(setting.eye)
     if setting.view == contract.SMALL_VIEW:

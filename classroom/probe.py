@@ -46,11 +46,13 @@ except ImportError:  # not on Windows: the grader's wall clock still holds
     resource = None
 
 # What an answer keeps: characters of a string, items of a list, levels of
-# objects inside objects, bytes of an image printed or written.
+# objects inside objects, bytes of an image printed or written (a check's
+# images are 20 x 20: some 5 kB), so that an answer line stays well inside
+# what the grader reads of them (sandbox.READ_MOST).
 TEXT_MOST = 400
 ITEMS_MOST = 40
 DEPTH_MOST = 4
-IMAGE_MOST = 8 << 20
+IMAGE_MOST = 1 << 20
 # The student's calls are traced for this many Python calls, or this many
 # seconds of CPU time, at most: by then every function a program uses has
 # been called many times, and the rest of a long render runs at full speed
@@ -293,7 +295,7 @@ class Student:
         finally:
             sys.stdout = saved
         text = captured.buffer.getvalue()[:IMAGE_MOST].decode('utf-8', 'replace')
-        return Output(text, read_regular('image.ppm'))
+        return Output(text, read_regular('image.ppm', IMAGE_MOST))
 
 
 class Output:
@@ -317,7 +319,7 @@ def _wants_file(function, given):
 _VARARGS = 0x04  # a code object's flag for *args
 
 
-def read_regular(path, most=IMAGE_MOST):
+def read_regular(path, most):
     """Return the text (Latin-1) of the regular file at path, at most most
     bytes of it, or None when there is none there: a link (to
     /proc/self/mem, say) is not followed, a FIFO not waited for."""

@@ -167,7 +167,7 @@ class Sandbox:
             self.sweep()
             stdout, stderr = _read_start(out), _read_start(err)
         return Ran(read_answers(channel, token), code, cpu, wall_out, stdout,
-                   stderr, read_regular(os.path.join(work, 'image.ppm')))
+                   stderr, read_regular(os.path.join(work, 'image.ppm'), READ_MOST))
 
     def _run_fresh(self, settings, work, out, err, token, wall):
         """Run the check in a new process; return (exit code, CPU seconds,

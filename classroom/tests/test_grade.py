@@ -306,6 +306,10 @@ class TestGrade(unittest.TestCase):
     def test_usage(self):
         empty = os.path.join(self.directory, 'empty')
         os.makedirs(empty, exist_ok=True)
+        theirs = os.path.join(self.directory, 'theirs')
+        os.makedirs(theirs, exist_ok=True)
+        with open(os.path.join(theirs, 'index.html'), 'w') as stream:
+            stream.write('<p>my own page</p>\n')
         cases = [([], 'usage: python -m classroom.grade'),
                  ([os.path.join(self.directory, 'nowhere')], 'grade: %s is not a folder'
                   % os.path.join(self.directory, 'nowhere')),
@@ -323,7 +327,10 @@ class TestGrade(unittest.TestCase):
                  ([empty, '--fast'], "grade: unknown argument --fast"),
                  ([self.students['subset'], '-o', os.path.join(self.students['subset'], 'g')],
                   'grade: -o %s is inside the folder of subset'
-                  % os.path.join(self.students['subset'], 'g'))]
+                  % os.path.join(self.students['subset'], 'g')),
+                 # a page the grader did not write is not written over
+                 ([self.class_folder, '-o', theirs], "grade: %s is not the grader's: choose "
+                  "another -o" % os.path.join(theirs, 'index.html'))]
         for argv, message in cases:
             with self.subTest(argv=argv):
                 errors = io.StringIO()
@@ -334,6 +341,8 @@ class TestGrade(unittest.TestCase):
                 self.assertTrue(said[0].startswith(message), said)
                 self.assertTrue(said[-1].startswith('       python -m classroom.grade '
                                                     '--gradescope-bundle'), said)
+        with open(os.path.join(theirs, 'index.html')) as stream:
+            self.assertEqual(stream.read(), '<p>my own page</p>\n')
 
     def test_help(self):
         for flag in ('-h', '--help'):
