@@ -8,7 +8,8 @@ One root cause, one finding: a check that fails because a function of an
 earlier check fails (the student's code called it), because a file cannot
 be imported, or because a check it builds on fails (a program's defaults
 on the program itself) says "depends on ..." and the report leads with the
-root. A file that is Python 2 code is named once, with the construct and
+root; a check that ends in the very exception or time-out of a root's, and
+fails through no other, says "the same failure as ...". A file that is Python 2 code is named once, with the construct and
 its line. Every line is one line: the student's text in it is escaped and
 cut short (text.one_line), and so are file and folder names.
 """
@@ -47,6 +48,11 @@ _NAMES_A_FUNCTION = re.compile(r"cannot import name '(\w+)'|(\w+)\(\) (?:takes|m
 _MISSING_FILE = re.compile(r'no (\S+\.py)$')
 
 COLUMN = 46  # the width of a report line's check name
+# The verdicts whose detail says what went wrong and where (an exception
+# and its line, the time that ran out and where it was): checks that end
+# in the very same one, and fail through no other, are one cause, as a
+# program that raises before it reads its arguments errs alike on each.
+SAME_FAILURE = ('error', 'timed out')
 
 
 def root_causes(outcomes):
@@ -55,7 +61,7 @@ def root_causes(outcomes):
     order, and {check name: what it depends on} for each failing check
     that fails through another, named by the roots it comes down to."""
     subject_failed, roots_of, found = {}, {}, collections.OrderedDict()
-    depends = {}
+    depends, failures = {}, {}
     for check, outcome in outcomes:
         if outcome.verdict == 'pass':
             continue
@@ -76,10 +82,17 @@ def root_causes(outcomes):
             depends[check.name] = 'depends on %s' % ' and '.join(labels)
             for root in roots:
                 found[root].costs.append(check.name)
+        elif (outcome.verdict, outcome.detail) in failures:
+            root = failures[outcome.verdict, outcome.detail]
+            roots_of[check.name] = [root]
+            depends[check.name] = 'the same failure as %s' % found[root].check
+            found[root].costs.append(check.name)
         else:
             key = '%s %s: %s' % (check.part, check.name, outcome.detail)
             found[key] = Cause(key, check.name, [], '%s, which fails' % check.name)
             roots_of[check.name] = [key]
+            if outcome.verdict in SAME_FAILURE:
+                failures[outcome.verdict, outcome.detail] = key
     return list(found.values()), depends
 
 

@@ -48,6 +48,8 @@ VARIANTS = {
     'alex-shift-and-header': ('alex', [('cast.py', '            x = min_x + i * dx',
                                         '            x = min_x + (i + 1) * dx'),
                                        ('ray_caster.py', '    print(255)\n', '')]),
+    # argv misspelt in main's first line: every run of ray_caster.py raises.
+    'alex-argv-typo': ('alex', [('ray_caster.py', 'if len(argv) < 2:', 'if len(arvg) < 2:')]),
     'alex-reflection-sign': ('alex', [('cast.py',
                                        'difference_vector(L_dir, scale_vector(N, 2 * L_dot_N))',
                                        'translate_point(L_dir, scale_vector(N, 2 * L_dot_N))')]),

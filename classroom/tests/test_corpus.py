@@ -38,6 +38,11 @@ EXPECTED = {
                                'cast_all_rays: Part 2, small view': 'fail', EVERY_FLAG: 'fail',
                                'ray_caster.py: the default eye': 'fail'},
                               ['D2 cast_all_rays: Part 2, small view', 'E ' + EVERY_FLAG]),
+    # One NameError, before the arguments are read: one cause, whatever the
+    # arguments, though no run of the program builds on another.
+    'alex-argv-typo': ({EVERY_FLAG: 'error', 'ray_caster.py: no arguments': 'error',
+                        'ray_caster.py: a scene file not there': 'error',
+                        'casting_test.py prints Part 5': 'pass'}, ['E ' + EVERY_FLAG]),
     'alex-reflection-sign': ({'cast_ray: specular': 'fail', 'cast_ray: diffuse': 'pass'},
                              ['D5 cast_ray: specular']),
     # p_e from the first point found, not the nearest: dark where the light is.
@@ -179,3 +184,4 @@ class TestCorpus(unittest.TestCase):
         self.assertTrue(detail.startswith('the P3 header says "20 20", expected 20 20 255; '
                                           "the image is the course's moved one pixel left; "),
                         detail)
+
