@@ -158,6 +158,8 @@ def error_line(error):
     line = one_line(error.get('line') or error.get('kind') or 'an exception')
     syntax, where = error.get('syntax'), error.get('where')
     if isinstance(syntax, list) and len(syntax) == 4:
+        if not syntax[0] or syntax[1] is None:  # null bytes: no file or line named
+            return line
         return '%s (%s line %s)' % (line, one_line(syntax[0], 80), one_line(syntax[1], 20))
     if isinstance(where, list) and len(where) == 3:
         return '%s (%s line %s, in %s)' % ((line,) + tuple(one_line(p, 80) for p in where))
@@ -166,10 +168,10 @@ def error_line(error):
 
 def broken_file(module, error):
     """Return the file whose code stops the module from being imported:
-    the one a SyntaxError is in, else where the exception was raised, else
+    the one a SyntaxError names, else where the exception was raised, else
     the module's own."""
     syntax, where = error.get('syntax'), error.get('where')
-    if isinstance(syntax, list) and syntax and isinstance(syntax[0], str):
+    if isinstance(syntax, list) and syntax and isinstance(syntax[0], str) and syntax[0]:
         return syntax[0]
     if isinstance(where, list) and where and isinstance(where[0], str):
         return where[0]

@@ -405,10 +405,12 @@ def describe_error(error, directory=None):
     """Return an exception as plain data: 'kind' (its class's name), 'line'
     (its last line, as a traceback ends), 'where' ([file, line, function]
     of the last frame in the student's files, or None), and for a
-    SyntaxError 'syntax' ([file, line, the line's text, the message])."""
+    SyntaxError 'syntax' ([file, line, the line's text, the message]; the
+    file and line None where it names none, as for null bytes)."""
     found = {'kind': _class_name(error), 'line': _last_line(error), 'where': None}
     if isinstance(error, SyntaxError):
-        found['syntax'] = [os.path.basename(str(error.filename or '?'))[:TEXT_MOST],
+        found['syntax'] = [os.path.basename(str(error.filename))[:TEXT_MOST]
+                           if error.filename else None,
                            error.lineno, str(error.text or '')[:TEXT_MOST],
                            str(error.msg or '')[:TEXT_MOST]]
     frames = [frame for frame in traceback.extract_tb(error.__traceback__)

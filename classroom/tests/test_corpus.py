@@ -4,6 +4,7 @@ its twin without it passes; what the assignment allows passes (no false
 alarm). The students are in samples/students and students.py; each is
 graded on the few checks its bug or its allowance concerns."""
 
+import os
 import shutil
 import tempfile
 import unittest
@@ -185,3 +186,40 @@ class TestCorpus(unittest.TestCase):
                                           "the image is the course's moved one pixel left; "),
                         detail)
 
+
+class TestFileSavedAsUtf16(unittest.TestCase):
+    """A student's file saved as UTF-16 (as Notepad's "Unicode" saves it)
+    holds null bytes, which no Python imports: the report names that file,
+    once, as what stops every check that needs it, and its twin passes."""
+
+    def test_the_file_is_named_as_the_root(self):
+        with tempfile.TemporaryDirectory() as folder:
+            entries = []
+            for name in ('alex', 'alex-utf16'):
+                os.mkdir(os.path.join(folder, name))
+                made = make_student(os.path.join(folder, name), 'alex')
+                if name != 'alex':
+                    path = os.path.join(made, 'data.py')
+                    with open(path, encoding='utf-8') as stream:
+                        text = stream.read()
+                    with open(path, 'wb') as stream:
+                        stream.write(text.encode('utf-16'))
+                entries.append(grade.Entry(name, made, made, None))
+            options = grade.Options()
+            options.time_limit = 2
+            checks = {'Point', 'dot_vector'}
+            graded = dict(grade.grade_all(entries, options, References(SAMPLES),
+                                          lambda *a: None,
+                                          only={'alex': checks, 'alex-utf16': checks}))
+        by_name = {entry.name: outcomes for entry, outcomes in graded.items()}
+        self.assertEqual({c.name: o.verdict for c, o in by_name['alex']},
+                         {'Point': 'pass', 'dot_vector': 'pass'})
+        self.assertEqual({c.name: o.verdict for c, o in by_name['alex-utf16']},
+                         {'Point': 'error', 'dot_vector': 'error'})
+        causes, _ = report.root_causes(by_name['alex-utf16'])
+        # Python 3.8 raises ValueError, later ones SyntaxError, with no file
+        # or line named: the grader names the file it imported.
+        self.assertEqual([c.text.split(': ', 1)[0] for c in causes],
+                         ['data.py cannot be imported'])
+        self.assertTrue(causes[0].text.endswith(': source code string cannot contain null '
+                                                'bytes'), causes[0].text)
