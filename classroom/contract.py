@@ -645,9 +645,13 @@ program('ray_caster.py: flags in another order', 'ray_caster.py',
         ProgramImage('grading/sphere_light_ambient_64x48.ppm', 64, 48, False),
         after=(EVERY_FLAG,))
 # samples/malformed.in: the assignment's example of a file with bad lines,
-# whose two good lines are sphere.in's spheres.
+# whose two good lines are sphere.in's spheres. Every flag is given (with
+# the defaults' values, the view a small one), so that a default's bug is
+# charged to the default's check alone.
 program('ray_caster.py: malformed lines', 'ray_caster.py',
-        [SAMPLE + 'malformed.in', '-view', '-10', '10', '-7.5', '7.5', '64', '48'],
+        [SAMPLE + 'malformed.in', '-eye', '0', '0', '-14', '-view', '-10', '10', '-7.5', '7.5',
+         '64', '48', '-light', '-100', '100', '-100', '1.5', '1.5', '1.5',
+         '-ambient', '1', '1', '1'],
         MalformedLines((1, 3, 4, 6, 7), ProgramImage('grading/sphere_64x48.ppm', 64, 48,
                                                      False)), after=(EVERY_FLAG,))
 program('ray_caster.py: no arguments', 'ray_caster.py', [],

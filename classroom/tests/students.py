@@ -42,6 +42,8 @@ VARIANTS = {
     'alex-rounds': ('alex', [('cast.py', 'return min(int(value * 255), 255)',
                               'return min(int(round(value * 255)), 255)')]),
     'alex-highlight-in-shadow': ('alex', [('cast.py', _ALEX_HIGHLIGHT, _ALEX_HIGHLIGHT_ALWAYS)]),
+    'alex-eye-plus-14': ('alex', [('ray_caster.py', "'-eye', [0.0, 0.0, -14.0]",
+                                   "'-eye', [0.0, 0.0, 14.0]")]),
     'alex-view-1024': ('alex', [('ray_caster.py', '[-10.0, 10.0, -7.5, 7.5, 512, 384]',
                                  '[-10.0, 10.0, -7.5, 7.5, 1024, 768]')]),
     # Two bugs: pixels from one dx on, and a header without its maximum.

@@ -44,6 +44,11 @@ EXPECTED = {
     'alex-argv-typo': ({EVERY_FLAG: 'error', 'ray_caster.py: no arguments': 'error',
                         'ray_caster.py: a scene file not there': 'error',
                         'casting_test.py prints Part 5': 'pass'}, ['E ' + EVERY_FLAG]),
+    # A default's bug costs the default's check, not the check of the
+    # malformed lines' messages too.
+    'alex-eye-plus-14': ({'ray_caster.py: the default eye': 'fail', EVERY_FLAG: 'pass',
+                          'ray_caster.py: malformed lines': 'pass'},
+                         ['E ray_caster.py: the default eye']),
     'alex-reflection-sign': ({'cast_ray: specular': 'fail', 'cast_ray: diffuse': 'pass'},
                              ['D5 cast_ray: specular']),
     # p_e from the first point found, not the nearest: dark where the light is.
