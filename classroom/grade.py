@@ -256,7 +256,10 @@ def parse_arguments(argv):
         except OSError as error:
             raise UsageError('cannot read %s: %s' % (name_shown(options.points_file),
                                                      error.strerror or error))
-        except (PointsError, UnicodeDecodeError) as error:
+        except UnicodeDecodeError:
+            raise UsageError('cannot read %s: it is not UTF-8 text'
+                             % name_shown(options.points_file))
+        except PointsError as error:
             raise UsageError(one_line(error))
     if options.path is None and not (options.help or options.gradescope or options.bundle):
         raise UsageError('')

@@ -40,10 +40,11 @@ class Points:
 
     @classmethod
     def read(cls, path):
-        """Return the Points of a points file; raise PointsError (or
-        OSError when it cannot be read)."""
+        """Return the Points of a points file, UTF-8 text; raise
+        PointsError (OSError when it cannot be read, UnicodeDecodeError
+        when it is not UTF-8)."""
         found = cls()
-        with open(path, encoding='utf-8') as stream:
+        with open(path, encoding='utf-8-sig') as stream:  # Notepad's byte order mark too
             for number, line in enumerate(stream, 1):
                 found._take(line.split('#', 1)[0].strip(), '%s line %d' % (
                     name_shown(path), number))

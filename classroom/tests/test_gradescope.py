@@ -109,7 +109,8 @@ class TestGradescope(unittest.TestCase):
     def test_points_and_visibility_from_the_instructor_s_file(self):
         small_submission(self.submission)
         points = os.path.join(self.root, 'points.txt')
-        with open(points, 'w') as stream:
+        # With a byte order mark, as Notepad saves UTF-8.
+        with open(points, 'w', encoding='utf-8-sig') as stream:
             stream.write('# the data classes of Part 1 count more\n1 = 2\n'
                          '2 dot_vector = 5 hidden\nE = 0.5\n')
         _, found = run(self.root, '--points', points, '--hidden-visibility', 'after_published')
@@ -127,11 +128,14 @@ class TestGradescope(unittest.TestCase):
         cases = [('1 Nothing = 2\n', 'grade: %s line 1: no check 1 Nothing' % points),
                  ('D4 = lots\n', 'grade: %s line 1: lots is not a number of points' % points),
                  ('D4 2\n', "grade: %s line 1: expected 'PART [CHECK] = POINTS [hidden]'"
+                  % points),
+                 # Saved as Notepad's "Unicode" saves it.
+                 ('D4 = 2\n'.encode('utf-16'), 'grade: cannot read %s: it is not UTF-8 text'
                   % points)]
         for text, message in cases:
             with self.subTest(text=text):
-                with open(points, 'w') as stream:
-                    stream.write(text)
+                with open(points, 'wb') as stream:
+                    stream.write(text if isinstance(text, bytes) else text.encode('utf-8'))
                 errors = io.StringIO()
                 with contextlib.redirect_stderr(errors):
                     code = grade.main(['--gradescope', '--points', points])
