@@ -9,9 +9,10 @@ earlier check fails (the student's code called it), because a file cannot
 be imported, or because a check it builds on fails (a program's defaults
 on the program itself) says "depends on ..." and the report leads with the
 root; a check that ends in the very exception or time-out of a root's, and
-fails through no other, says "the same failure as ...". A file that is Python 2 code is named once, with the construct and
-its line. Every line is one line: the student's text in it is escaped and
-cut short (text.one_line), and so are file and folder names.
+fails through no other, says "the same failure as ...". A file that is
+Python 2 code is named once, with the construct and its line. Every line
+is one line: the student's text in it is escaped and cut short
+(text.one_line), and so are file and folder names.
 """
 
 import collections
@@ -59,7 +60,8 @@ def root_causes(outcomes):
     """Return (causes, depends): the root causes of the failing checks of
     outcomes ([(check, Outcome)] in the order of the parts), in that
     order, and {check name: what it depends on} for each failing check
-    that fails through another, named by the roots it comes down to."""
+    that fails through another, named by the roots it comes down to, or
+    that ends in the very error or time-out of a root (SAME_FAILURE)."""
     subject_failed, roots_of, found = {}, {}, collections.OrderedDict()
     depends, failures = {}, {}
     for check, outcome in outcomes:
