@@ -200,6 +200,10 @@ def _lowest_bit(x):
     return (top & -top).bit_length() - 1 - (bottom.bit_length() - 1)
 
 
+UNSATURATED = (False, False, False)
+NO_FACTORS = (0.0, 0.0, 0.0)
+
+
 class SphereBounds:
     """One sphere's errors, as the sphere of a pixel (see sphere_bounds):
     stiff when the pixels it may cover are made exactly; graze, the
@@ -207,19 +211,20 @@ class SphereBounds:
     and its L_dir; channel, of a pixel's channel (in units of one integer).
     The rest is what pixel_channel_error needs: the sphere's sizes, the
     hit's error away from grazing (hit), the discriminant's (band), the
-    colour factors and the highlight's exponent (0: none)."""
+    largest colour factors of its channels (ambient, diffuse, specular)
+    and the highlight's exponent (0: none)."""
 
     __slots__ = ('stiff', 'graze', 'p_e', 'direction', 'channel', 'sizes', 'hit', 'band',
                  'factors', 'exponent', 'distance', 'saturated')
 
     def __init__(self, stiff, graze=math.inf, p_e=math.inf, direction=math.inf,
-                 channel=math.inf, sizes=None, hit=0.0, band=math.inf, factors=(),
+                 channel=math.inf, sizes=None, hit=0.0, band=math.inf, factors=NO_FACTORS,
                  exponent=0.0):
         self.stiff, self.graze, self.p_e = stiff, graze, p_e
         self.direction, self.channel, self.sizes = direction, channel, sizes
         self.hit, self.band, self.factors, self.exponent = hit, band, factors, exponent
         self.distance = math.inf  # the largest error of a hit's distance from the eye
-        self.saturated = (False, False, False)  # the channels that are 255 (saturates)
+        self.saturated = UNSATURATED  # the channels that are 255 (saturates)
 
 
 STIFF = SphereBounds(True)
@@ -260,12 +265,16 @@ def sphere_bounds(plan, radius, size, c, colouring, ambient, light_color, light_
     exponent = 1 / roughness if finish[3] > 0 and finish[2] != 0 else 0.0
     saturated = tuple(saturates(s, finish[:3], a, l)
                       for s, a, l in zip(colour, ambient, light_color))
-    factors = tuple((0.0, 0.0, 0.0) if full else (s * ka * a, l * s * kd, l * ks)
-                    for s, a, l, full in zip(map(abs, colour), map(abs, ambient),
-                                             map(abs, light_color), saturated))
+    # the largest ambient, diffuse and specular factor of a channel that is
+    # not 255 throughout (a bound for every channel: one tuple a sphere)
+    factors = [(s * ka * a, l * s * kd, l * ks)
+               for s, a, l, full in zip(map(abs, colour), map(abs, ambient),
+                                        map(abs, light_color), saturated) if not full]
+    factors = tuple(map(max, zip(*factors))) if factors else NO_FACTORS
     made = SphereBounds(False, graze, sizes=(r, size, reach), hit=hit, band=band,
                         factors=factors, exponent=exponent)
-    made.saturated = saturated
+    if True in saturated:
+        made.saturated = saturated
     made.distance = hit + budget + 4 * u * (reach + r)
     errors = _shading_errors(plan, made, hit + budget, light_gap, view_gap)
     if errors is None:
@@ -320,10 +329,9 @@ def _channel_error(bounds, l_dot_n_error, intensity_error, highlight):
         power_error = exponent * highlight ** (1 - 1 / exponent) * intensity_error + 2 * u
     elif exponent:
         power_error = intensity_error ** exponent + 2 * u
-    return max(255 * (7 * u * ambient + diffuse * (l_dot_n_error + 8 * u)
-                      + specular * (power_error + 6 * u)
-                      + 3 * u * (ambient + diffuse + specular))
-               for ambient, diffuse, specular in bounds.factors)
+    ambient, diffuse, specular = bounds.factors
+    return 255 * (7 * u * ambient + diffuse * (l_dot_n_error + 8 * u)
+                  + specular * (power_error + 6 * u) + 3 * u * (ambient + diffuse + specular))
 
 
 def pixel_channel_error(plan, bounds, discriminant, light_distance, view_distance, highlight):

@@ -387,9 +387,11 @@ class TestFaults(unittest.TestCase):
 
     def test_memory_per_sphere(self):
         # 5,000 small spheres of as many colours: the scene as read and
-        # its plan take 1.35 KB a sphere (tracemalloc), 1.67 at the build's
-        # peak; they took 1.57 and 1.98 while the scene was kept as
-        # data.Sphere objects (0.5 KB each).
+        # its plan take 2.18 KB a sphere (tracemalloc), 3.12 at the build's
+        # peak, of which about 0.8 KB are the error bounds of a sphere of a
+        # colour of its own (decide.SphereBounds: spheres of one colour and
+        # radius share them); 1.35 and 1.67 before there were bounds, 1.57
+        # and 1.98 while the scene was kept as data.Sphere objects.
         rng = random.Random(21)
         lines = ['%.5f %.5f %.5f 0.03 %.3f %.3f %.3f 0.2 0.4 0.5 0.05'
                  % (rng.uniform(-10, 10), rng.uniform(-7.5, 7.5), rng.uniform(0, 20),
@@ -405,8 +407,8 @@ class TestFaults(unittest.TestCase):
         finally:
             tracemalloc.stop()
         self.assertEqual(len(plan.primary), 5000)
-        self.assertLess(kept / 5000, 1450)
-        self.assertLess(peak / 5000, 1800)
+        self.assertLess(kept / 5000, 2300)
+        self.assertLess(peak / 5000, 3300)
 
     def test_running_out_of_memory_is_one_line(self):
         # Where the system refuses memory that it said was there.
