@@ -112,10 +112,11 @@ def _main(argv, voice):
             return EXIT_OK if voice.say(__doc__.strip() + '\n\n' + USAGE) else EXIT_FAILED
         if options.bundle is not None:
             from . import gradescope
-            return gradescope.write_bundle(options, voice)
+            return EXIT_OK if gradescope.write_bundle(options, voice) else EXIT_USAGE
         if options.gradescope:
             from . import gradescope
-            return gradescope.run_autograder(options, voice)
+            written = gradescope.run_autograder(options, voice, grade_one)
+            return EXIT_OK if written else EXIT_USAGE
         return grade(options, voice)
     except UsageError as error:
         if str(error):
@@ -165,6 +166,18 @@ def grade(options, voice):
     passing = sum(1 for _, outcomes, _ in summaries
                   if all(o.verdict == 'pass' for _, o in outcomes))
     return EXIT_OK if passing == len(summaries) else EXIT_FAILED
+
+
+def grade_one(folder, options):
+    """Return (outcomes, note) of the one student in folder (as the
+    Gradescope autograder grades a submission): outcomes None, and note
+    why, where it holds none of the assignment's files."""
+    files, note = find_files(folder)
+    if files is None:
+        return None, note
+    entry = Entry('submission', folder, files, note)
+    graded = grade_all([entry], options, References(SAMPLES), lambda entry, outcomes: None)
+    return graded[0][1], note
 
 
 def _refuse_others(output):

@@ -25,7 +25,7 @@ import zipfile
 
 from engine import processes
 
-from . import contract, grade, report
+from . import contract, report
 from .gradebook import number
 from .reference import SETTINGS
 from .sandbox import ROOT
@@ -50,14 +50,16 @@ exec python3 -m classroom.grade --gradescope%s
 '''
 
 
-def run_autograder(options, voice):
-    """Grade AUTOGRADER_ROOT/submission and write results/results.json;
-    return the exit code (0 when the results were written)."""
+def run_autograder(options, voice, grade_one):
+    """Grade AUTOGRADER_ROOT/submission by grade_one (grade.grade_one: a
+    folder and the options to (outcomes, note), outcomes None where the
+    folder holds none of the assignment's files) and write
+    results/results.json; return True when the results were written."""
     root = os.environ.get('AUTOGRADER_ROOT', DEFAULT_ROOT)
     results = os.path.join(root, 'results', 'results.json')
     started = time.monotonic()
     try:
-        found = _grade_submission(os.path.join(root, 'submission'), options)
+        found = _grade_submission(os.path.join(root, 'submission'), options, grade_one)
     except processes.Stopped as stopped:
         _write(results, _failed('the grading was stopped (%s)' % stopped.message, started),
                voice)
@@ -68,23 +70,20 @@ def run_autograder(options, voice):
     if 'execution_time' not in found:
         found['execution_time'] = round(time.monotonic() - started, 1)
     voice.say(found['output'])
-    return grade.EXIT_OK if _write(results, found, voice) else grade.EXIT_USAGE
+    return _write(results, found, voice)
 
 
-def _grade_submission(folder, options):
+def _grade_submission(folder, options, grade_one):
     """Return the results of the submission in folder (a dict, as
-    results.json holds it)."""
+    results.json holds it), graded by grade_one (see run_autograder)."""
     problem = _not_gradable(folder)
     if problem is not None:
         return _failed(problem, time.monotonic())
-    files, note = grade.find_files(folder)
-    if files is None:
+    outcomes, note = grade_one(folder, options)
+    if outcomes is None:
         return _failed('the submission holds %s (%s)' % (note, ', '.join(contract.FILES)),
                        time.monotonic())
-    entry = grade.Entry('submission', folder, files, note)
-    references = grade.References(grade.SAMPLES)
-    graded = grade.grade_all([entry], options, references, lambda entry, outcomes: None)
-    return results(graded[0][1], options, note)
+    return results(outcomes, options, note)
 
 
 def _not_gradable(folder):
@@ -197,10 +196,10 @@ def write_bundle(options, voice):
         os.replace(temporary, options.bundle)
     except OSError as error:
         voice.warn('cannot write %s' % name_shown(options.bundle), error.strerror or str(error))
-        return grade.EXIT_USAGE
+        return False
     voice.say('wrote %s: upload it as the autograder of a Gradescope programming assignment'
               % name_shown(options.bundle))
-    return grade.EXIT_OK
+    return True
 
 
 def _add_script(bundle, name, text):

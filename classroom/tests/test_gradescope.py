@@ -179,7 +179,7 @@ class TestGradescope(unittest.TestCase):
         from classroom import gradescope
         from engine import processes
 
-        def stopped(folder, options):
+        def stopped(folder, options, grade_one):
             raise processes.Stopped(signal.SIGTERM)
         small_submission(self.submission)
         errors = io.StringIO()
