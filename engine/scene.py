@@ -10,7 +10,10 @@ the start is dropped; bytes that are not ASCII leave their line malformed.
 - load_scene(filename, warn) reads a file into a SphereArray: the eleven
   numbers of every sphere in one flat array of doubles, and the decimal
   words of the lines whose doubles may say less than their text (see
-  keeps_text), for decide.py;
+  keeps_text), for decide.py. It reads in bulk: a run of plain lines (see
+  plain_numbers; a generated scene is nothing else) by a few passes in C
+  over the whole run, any other line as read_spheres reads it, with the
+  same numbers, texts and messages;
 - Scene is what both renderers take: the view, the eye, the spheres, the
   ambient colour and the light, as plain numbers;
 - teaching(scene) makes the data objects cast_ray takes, sphere_of and
@@ -27,6 +30,7 @@ import math
 import sys
 from array import array
 from collections import namedtuple
+from itertools import repeat
 
 import commandline
 from data import Color, Finish, Light, Point, Sphere
@@ -72,36 +76,137 @@ def load_scene(filename, warn):
     (or ValueError, for a name with a NUL) when it cannot be read, and
     processes.NoRoom when its plan would not fit in memory."""
     with open(filename, 'rb') as scene, processes.collector_paused():
-        return read_spheres(scene_lines(scene), warn)
+        return read_runs(scene_runs(scene), warn)
 
 
 def read_spheres(lines, warn):
-    """Return the spheres of the scene lines, in order, as a SphereArray,
-    calling warn with a message for each line that is not a sphere (lines
-    count from 1)."""
-    spheres, count, beyond_said = SphereArray(), 0, False
+    """Return the spheres of the scene lines (text), in order, as a
+    SphereArray, calling warn with a message for each line that is not a
+    sphere (lines count from 1)."""
+    spheres, said = SphereArray(), False  # said: a word beyond reach
     for number, line in enumerate(lines, 1):
-        numbers = None if line is None else sphere_numbers(line)
-        if numbers is None:
-            warn('malformed sphere on line %d ... skipping' % number)
-            continue
-        if type(numbers) is list:  # a moderate line
-            spheres.extend(numbers, None, True)
-        else:
-            spheres.extend(numbers, numbers.words)
-            if numbers.beyond is not None and not beyond_said:
-                warn('line %d: %s' % (number, beyond_reach(numbers.beyond, float(numbers.beyond))))
-                beyond_said = True
-        count += 1
-        if count % _ROOM_EVERY == 0:
-            check_room(count, more=True)  # not read on for ever
+        said = _read_line(spheres, line, number, warn, said)
     check_room(len(spheres))
     return spheres
+
+
+def read_runs(runs, warn):
+    """Return the spheres of runs of scene lines (lists of lines as bytes,
+    None for a line too long to keep; see scene_runs) as read_spheres
+    reads the same lines, warnings and all."""
+    spheres, read, said = SphereArray(), 0, False  # read: the lines so far
+    for run in runs:
+        read, said = _read_run(spheres, run, read, warn, said)
+    check_room(len(spheres))
+    return spheres
+
+
+# A run of lines that is not plain is read in halves down to this many
+# lines, and these line by line.
+_LINE_BY_LINE = 64
+
+
+def _read_run(spheres, run, read, warn, said):
+    """Add the spheres of a run of lines, which follow line number read,
+    to spheres, warning about each malformed line and about the first word
+    beyond reach unless said; return the number of the run's last line and
+    whether a word beyond reach has been said. A plain run (plain_numbers) is read whole, by a
+    few passes in C; any other is read in halves, so that only the lines
+    near one that is not plain are read one at a time."""
+    numbers = plain_numbers(run)
+    if numbers is not None:
+        before = len(spheres)
+        spheres.extend_moderate(numbers)
+        # check_room as _read_line asks it, at each multiple passed
+        for count in range(before - before % _ROOM_EVERY + _ROOM_EVERY,
+                           len(spheres) + 1, _ROOM_EVERY):
+            check_room(count, more=True)
+        return read + len(run), said
+    if len(run) > _LINE_BY_LINE:
+        half = len(run) // 2
+        read, said = _read_run(spheres, run[:half], read, warn, said)
+        return _read_run(spheres, run[half:], read, warn, said)
+    for line in run:
+        read += 1
+        said = _read_line(spheres, None if line is None else line.decode('latin-1'),
+                          read, warn, said)
+    return read, said
+
+
+def _read_line(spheres, line, number, warn, said):
+    """Add the sphere of the scene line (text, or None for one too long)
+    numbered number to spheres, or warn that it is malformed; warn of its
+    first word beyond reach unless said. Return whether a word beyond
+    reach has been said."""
+    numbers = None if line is None else sphere_numbers(line)
+    if numbers is None:
+        warn('malformed sphere on line %d ... skipping' % number)
+        return said
+    if type(numbers) is list:  # a moderate line
+        spheres.extend(numbers, None, True)
+    else:
+        spheres.extend(numbers, numbers.words)
+        if numbers.beyond is not None and not said:
+            warn('line %d: %s' % (number, beyond_reach(numbers.beyond, float(numbers.beyond))))
+            said = True
+    if len(spheres) % _ROOM_EVERY == 0:
+        check_room(len(spheres), more=True)  # not read on for ever
+    return said
 
 
 # While a scene is read, whether its plan will fit is asked every this
 # many spheres.
 _ROOM_EVERY = 1 << 16
+
+# The bytes of a plain run of lines: digits, signs, points, spaces and
+# line ends (no exponent, no tab, no carriage return).
+_PLAIN_BYTES = b'0123456789+-. \n'
+
+# Every number of a plain run is under this in size, so that the
+# hypotenuse of a line's eleven (at most sqrt(11) times this) is under
+# TEXT_ABOVE: each line is moderate, as sphere_numbers would find it.
+_PLAIN_MOST = TEXT_ABOVE / 8
+
+# The byte of a double that holds its sign and the top seven bits of its
+# exponent, and the values of that byte for the doubles under _PLAIN_MOST
+# in size (2**17: biased exponent 1039 or less, that byte's low seven
+# bits 64 or less); infinities and nan have 127 there.
+_TOP_BYTE = 7 if sys.byteorder == 'little' else 0
+_UNDER_PLAIN_MOST = bytes(range(65)) + bytes(range(128, 128 + 65))
+
+
+def plain_numbers(run):
+    """Return the numbers of a run of scene lines (bytes) as one array of
+    FIELDS doubles a line, when every line is plain: eleven numbers
+    without exponents, each under _PLAIN_MOST in size and of at most 15
+    characters, one space apart, nothing before or after them, at most
+    MODERATE_LENGTH characters a line; such
+    a line is a moderate sphere line (sphere_numbers). Return None when a
+    line is not plain (it is then read as read_spheres reads it).
+
+    Each check is one pass in C over the run: the bytes (translate), the
+    spaces (count, a line at a time), the words (split, then float on
+    each), the sizes (one byte of each double)."""
+    if not run or None in run:
+        return None
+    block = b'\n'.join(run)
+    if block.translate(None, _PLAIN_BYTES) or max(map(len, run)) > MODERATE_LENGTH:
+        return None
+    # Ten spaces on every line and eleven words a line in all: then no
+    # line has a space before, after or beside another.
+    if list(map(bytes.count, run, repeat(b' '))).count(FIELDS - 1) != len(run):
+        return None
+    words = block.split()
+    if len(words) != FIELDS * len(run) or max(map(len, words)) >= 16:
+        return None  # not eleven words a line, or a word of 16 characters
+    try:
+        numbers = array('d', map(float, words))
+    except ValueError:  # such as "1.2.3", "+-1" or "."
+        return None
+    sizes = memoryview(numbers).cast('B')[_TOP_BYTE::numbers.itemsize]
+    if bytes(sizes).translate(None, _UNDER_PLAIN_MOST):
+        return None  # a number of _PLAIN_MOST or more in size
+    return numbers
 
 
 def sphere_numbers(line):
@@ -243,12 +348,23 @@ def decimal_parts(value, word):
 
 def scene_lines(stream):
     """Yield the lines of a binary stream as text, with None in place of a
-    line longer than MAX_LINE bytes (which is read past, not kept).
+    line longer than MAX_LINE bytes (which is read past, not kept), as
+    scene_runs splits them.
+
+    Bytes that are not ASCII cannot be part of a number, so the one-to-one
+    latin-1 decoding keeps every line and leaves such a line malformed."""
+    for run in scene_runs(stream):
+        for line in run:
+            yield None if line is None else line.decode('latin-1')
+
+
+def scene_runs(stream):
+    """Yield the lines of a binary stream in runs, each a list of lines as
+    bytes, with None in place of a line longer than MAX_LINE bytes (which
+    is read past, not kept).
 
     A line ends at \\n, \\r\\n or a lone \\r (as old Mac editors wrote), and
-    a UTF-8 byte-order mark at the start is dropped. Bytes that are not
-    ASCII cannot be part of a number, so the one-to-one latin-1 decoding
-    keeps every line and leaves such a line malformed."""
+    a UTF-8 byte-order mark at the start is dropped."""
     pending = _start_of(stream)
     skipping = False  # past a line too long to keep, up to its end
     while True:
@@ -263,18 +379,20 @@ def scene_lines(stream):
         if skipping and lines:
             del lines[0]  # the rest of the long line
             skipping = False
-        for line in lines:
-            yield None if len(line) > MAX_LINE else line.decode('latin-1')
+        if lines and max(map(len, lines)) > MAX_LINE:
+            lines = [None if len(line) > MAX_LINE else line for line in lines]
+        if lines:
+            yield lines
         if len(pending) > MAX_LINE:
             if not skipping:
-                yield None
+                yield [None]
             pending, skipping = b'', True
         if not block:
             return
 
 
 # Scene files are read in blocks of this many bytes.
-_READ_BLOCK = 1 << 16
+_READ_BLOCK = 1 << 20
 _BYTE_ORDER_MARK = b'\xef\xbb\xbf'
 
 
@@ -319,6 +437,11 @@ class SphereArray:
         if words is not None:
             self.texts[len(self)] = words
         self.moderate = self.moderate and moderate
+        self.numbers.extend(numbers)
+
+    def extend_moderate(self, numbers):
+        """Add the spheres of an array of FIELDS numbers each, all read from
+        moderate lines that keep no text."""
         self.numbers.extend(numbers)
 
     def __len__(self):

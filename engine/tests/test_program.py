@@ -68,6 +68,58 @@ class TestRayCaster(unittest.TestCase):
             self.assertEqual(messages, expected.read().splitlines())
         self.assertEqual(len(spheres), 2)
 
+    def test_reading_in_bulk_is_reading_line_by_line(self):
+        # load_scene reads runs of plain lines whole and the rest line by
+        # line; on random files mixing plain lines with every kind of line
+        # that is not plain (read in small blocks, so that lines, CRLFs and
+        # long lines straddle them), it must give what sphere_numbers
+        # gives line by line: the numbers, the texts kept, whether every
+        # line was moderate, and each message with its line number.
+        plain = '%.5f %.5f %.5f %.5f %.3f %.3f %.3f 0.2 0.4 0.5 0.05'
+        others = ['', ' ', '1 2 3', '\t' + plain % (1, 2, 3, 4, 5, 6, 7),
+                  ' ' + plain % (1, 2, 3, 4, 5, 6, 7), plain % (1, 2, 3, 4, 5, 6, 7) + ' ',
+                  plain.replace(' ', '  ', 1) % (1, 2, 3, 4, 5, 6, 7),
+                  '1e3 0 0 1 1 1 1 0.2 0.4 0.5 0.05', '1E-320 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '131072 0 0 1 1 1 1 0.2 0.4 0.5 0.05', '131071.9 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '-131072 0 0 1 1 1 1 0.2 0.4 0.5 0.05', '2000000 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '1.2.3 0 0 1 1 1 1 0.2 0.4 0.5 0.05', '+-1 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '. 0 0 1 1 1 1 0.2 0.4 0.5 0.05', '- 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '1 0 0 1 1 1 1 0.2 0.4 0.5 0.05 7', 'nan 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '0.' + '0' * 90 + '1 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '1 0 0 1 1 1 1 0.2 0.4 0.5 \xe90.05', '7' * 70000,
+                  # a word of 16 characters, one of 17 digits, one beyond reach
+                  '0.00000000000025 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '0.12345678901234567 0 0 1 1 1 1 0.2 0.4 0.5 0.05',
+                  '1e-99999 0 0 1 1 1 1 0.2 0.4 0.5 0.05']
+        ends = ['\n', '\r\n', '\r']
+        rng = random.Random(22)
+        for trial in range(case_count(12)):
+            lines = []
+            for _ in range(rng.choice([1, 5, 300, 2000])):
+                if rng.random() < 0.03:
+                    lines.append(rng.choice(others))
+                else:
+                    lines.append(plain % tuple(rng.uniform(-99, 99) for _ in range(7)))
+            end = rng.choice(ends) if trial % 3 else '\n'
+            data = end.join(lines).encode('latin-1')
+            data = (b'\xef\xbb\xbf' if trial % 4 == 1 else b'') + data + (
+                end.encode() if trial % 2 else b'')
+            block = rng.choice([7, 100, 4096, 1 << 20])
+            with self.subTest(trial=trial, block=block), in_temporary_directory():
+                with open('scene.in', 'wb') as scene:
+                    scene.write(data)
+                bulk, line_by_line = [], []
+                with unittest.mock.patch('engine.scene._READ_BLOCK', block):
+                    read = load_scene('scene.in', bulk.append)
+                text = data[3:] if data.startswith(b'\xef\xbb\xbf') else data
+                expected = read_spheres(
+                    [None if len(line) > 1 << 16 else line.decode('latin-1')
+                     for line in text.splitlines()], line_by_line.append)
+                self.assertEqual(bulk, line_by_line)
+                self.assertEqual(read.numbers, expected.numbers)
+                self.assertEqual(read.texts, expected.texts)
+                self.assertEqual(read.moderate, expected.moderate)
+
     def test_line_endings_do_not_matter(self):
         expected = load_scene(sample('sphere.in'), self.fail)
         for name in ('sphere_crlf.in', 'sphere_no_final_newline.in'):
