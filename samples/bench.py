@@ -10,12 +10,16 @@ Prints Markdown tables:
    process a core and with one process, samples/textbook.py (a textbook
    ray caster, written as the fastest public solutions are) and the
    teaching path (cast_all_rays on cast_ray), with the ratios;
-2. growth: generated scenes of 1,000 to 100,000 small random spheres in
-   front of the eye (radius shrinking as 1/sqrt(n), so that they cover about
-   the same share of the picture), with parsing the file, building the plan
-   (compiling the spheres, screen bins, light buffer: linear in the spheres)
-   and casting the rays timed apart;
-3. peak memory of a 4096x3072 render of sphere.in.
+2. growth: scenes of 1,000 to 1,000,000 small random spheres in front of
+   the eye and a floor, made by samples/large_scene.py (radius shrinking as
+   1/sqrt(n), so that they cover about the same share of the picture), with
+   parsing the file, building the plan (the kinds of sphere, screen bins,
+   light buffer) and casting the rays timed apart, in this process;
+3. large scenes as whole processes, taking turns with bunny_large.in:
+   seconds, the times bunny_large's, and the peak memory of the program
+   and its workers together (proportional set size, where the system
+   tells it: a page they share counts once) and of its largest process;
+4. peak memory of a 4096x3072 render of sphere.in.
 With --class, instead: grade.py on a class folder of N correct students
 (copies of this project's modules), one whole process, every core.
 Each time is the median of the repetitions. Nothing here is asserted: the
@@ -25,7 +29,6 @@ numbers are for reading (README keeps a copy with the machine named).
 import csv
 import os
 import platform
-import random
 import shutil
 import statistics
 import subprocess
@@ -37,6 +40,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLES = os.path.join(ROOT, 'samples')
 sys.path.insert(0, ROOT)
 
+import large_scene  # noqa: E402  (samples/, beside this file)
 from engine.image import P3_TEXT  # noqa: E402  (after the path is set)
 from engine.render import ScenePlan, cast_chunks  # noqa: E402
 from engine.scene import Scene, load_scene  # noqa: E402
@@ -111,16 +115,16 @@ def whole_process_table(directory, repeat):
         print('| %s | %.2f | %.1fx |' % (name, seconds[name], seconds[name] / fastest))
 
 
-def random_scene(path, count, seed=101):
-    """Write count small random spheres in front of the eye to path."""
-    rng = random.Random(seed)
-    radius = 5.0 / count ** 0.5
+def random_scene(path, count):
+    """Write samples/large_scene.py's scene of count small random spheres
+    and a floor to path."""
     with open(path, 'w') as scene:
-        for _ in range(count):
-            scene.write('%.5f %.5f %.5f %.5f %.3f %.3f %.3f 0.2 0.4 0.5 0.05\n'
-                        % (rng.uniform(-10, 10), rng.uniform(-7.5, 7.5),
-                           rng.uniform(0, 20), radius, rng.random(),
-                           rng.random(), rng.random()))
+        large_scene.write_scene(scene, count)
+
+
+# The sizes of the growth table, and of the large scenes run whole.
+GROWTH = (1000, 10000, 100000, 1000000)
+LARGE = (100000, 1000000)
 
 
 def build_and_cast_seconds(spheres, jobs=None):
@@ -142,18 +146,110 @@ def growth_table(directory, repeat):
           '| cast / cast at 1,000 |')
     print('|---|---|---|---|---|')
     first = None
-    for count in (1000, 10000, 100000):
+    for count in GROWTH:
         path = os.path.join(directory, 'random%d.in' % count)
-        random_scene(path, count)
+        if not os.path.exists(path):
+            random_scene(path, count)
         start = time.perf_counter()
         spheres = load_scene(path, print)
         parse = time.perf_counter() - start
-        runs = [build_and_cast_seconds(spheres) for _ in range(repeat)]
+        repeats = repeat if count < 10 ** 6 else 1  # a million: once
+        runs = [build_and_cast_seconds(spheres) for _ in range(repeats)]
         build = statistics.median(run[0] for run in runs)
         cast = statistics.median(run[1] for run in runs)
         first = first or cast
         print('| {:,} | {:.2f} | {:.2f} | {:.2f} | {:.1f}x |'.format(
             count, parse, build, cast, cast / first))
+
+
+def tree_memory(pid):
+    """Return (proportional set size summed, resident size of the largest)
+    in kilobytes of the process pid and its descendants, as Linux's /proc
+    tells them; None where it does not."""
+    try:
+        names = [name for name in os.listdir('/proc') if name.isdigit()]
+    except OSError:
+        return None
+    children = {}
+    for name in names:
+        try:
+            with open('/proc/%s/stat' % name) as stat:
+                parent = int(stat.read().rsplit(')', 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue  # it has just ended
+        children.setdefault(parent, []).append(int(name))
+    tree, total, largest = [pid], 0, 0
+    for process in tree:
+        tree.extend(children.get(process, []))
+        fields = {}
+        try:
+            with open('/proc/%d/smaps_rollup' % process) as rollup:
+                for line in rollup:
+                    key, _, rest = line.partition(':')
+                    fields[key] = rest.split()[0] if rest.split() else '0'
+        except OSError:
+            continue  # it has just ended
+        total += int(fields.get('Pss', 0))
+        largest = max(largest, int(fields.get('Rss', 0)))
+    return total, largest
+
+
+def measured_run(argv, directory):
+    """Run argv in directory; return (wall seconds, peak summed PSS in
+    MB or None, peak RSS of its largest process in MB), sampling the
+    memory every 20 ms (ru_maxrss gives the largest where /proc does not
+    tell)."""
+    start = time.perf_counter()
+    process = subprocess.Popen(argv, cwd=directory, stdout=subprocess.DEVNULL)
+    together, largest = None, 0
+    while process.poll() is None:
+        memory = tree_memory(process.pid)
+        if memory is not None:
+            together = max(together or 0, memory[0])
+            largest = max(largest, memory[1])
+        time.sleep(0.02)
+    seconds = time.perf_counter() - start
+    if process.returncode:
+        raise subprocess.CalledProcessError(process.returncode, argv)
+    largest = max(largest, resource_peak())
+    return seconds, together and together / 1024, largest / 1024
+
+
+def resource_peak():
+    """Return the largest peak resident size, in KB, of the children
+    waited for (0 where the resource module is not there)."""
+    try:
+        import resource
+    except ImportError:
+        return 0
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+
+
+def large_table(directory, repeat):
+    """Print the large scenes as whole processes, each run taking turns
+    with bunny_large.in (so that the machine's load touches both alike):
+    median seconds, the median of the ratios, peak memory."""
+    program = [sys.executable, os.path.join(ROOT, 'ray_caster.py')]
+    bunny = program + [os.path.join(SAMPLES, 'bunny_large.in')]
+    print('| scene | spheres | seconds | its time / bunny_large\'s '
+          '| peak memory, program and workers | peak memory, largest process |')
+    print('|---|---|---|---|---|---|')
+    for count in LARGE:
+        path = os.path.join(directory, 'random%d.in' % count)
+        if not os.path.exists(path):
+            random_scene(path, count)
+        runs, ratios, bunny_seconds = [], [], []
+        for _ in range(repeat):
+            bunny_seconds.append(measured_run(bunny, directory)[0])
+            runs.append(measured_run(program + [path], directory))
+            ratios.append(runs[-1][0] / bunny_seconds[-1])
+        seconds = statistics.median(run[0] for run in runs)
+        together = [run[1] for run in runs if run[1] is not None]
+        print('| large_scene.py %s | %s | %.2f | %.1fx | %s | %.0f MB |'
+              % (count, format(count + 1, ','), seconds, statistics.median(ratios),
+                 '%.0f MB' % max(together) if together else 'not told',
+                 max(run[2] for run in runs)))
+    print('| bunny_large.in | 8,171 | %.2f | 1.0x | | |' % statistics.median(bunny_seconds))
 
 
 # Runs ray_caster.py and prints the largest peak memory of it and its
@@ -224,6 +320,8 @@ def main():
         whole_process_table(directory, repeat)
         print()
         growth_table(directory, repeat)
+        print()
+        large_table(directory, repeat)
         if not quick:
             print()
             memory_table(directory)
