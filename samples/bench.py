@@ -211,7 +211,8 @@ def measured_run(argv, directory):
     seconds = time.perf_counter() - start
     if process.returncode:
         raise subprocess.CalledProcessError(process.returncode, argv)
-    largest = max(largest, resource_peak())
+    if together is None:  # no /proc: the largest of every child so far
+        largest = resource_peak()
     return seconds, together and together / 1024, largest / 1024
 
 
