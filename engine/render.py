@@ -165,14 +165,14 @@ class ScenePlan:
             x, y, z, radius = numbers[:4]
             if not radius * radius > 0.0 and _plain(x, y, z, radius):
                 continue
-            self.colour_careful = (self.colour_careful
-                                   or not within_colour_range(numbers[4:10]))
             fx, fy, fz = ex - x, ey - y, ez - z
             c = (fx * fx + fy * fy + fz * fz) - radius * radius
             size = max(abs(x), abs(y), abs(z))
             colouring = shared.get(numbers[4:]) if index not in texts else None
-            if colouring is None:
+            if colouring is None:  # once a colouring, for all its spheres
                 colouring = self._colouring(index, numbers, shared)
+                self.colour_careful = (self.colour_careful
+                                       or not within_colour_range(numbers[4:10]))
             entry = [index, numbers, (fx, fy, fz), c, size, colouring, None]
             kept.append(entry)
             # The spheres of a radius and a colouring, on one side of the
