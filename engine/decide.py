@@ -71,8 +71,12 @@ STIFF_CHANNEL = 0.25 / SLOTS
 
 # A ray whose discriminant is below GRAZE times the radius squared grazes
 # its sphere (its pixel is made exactly): above it, the error its hit takes
-# from the discriminant's is band / (2 sqrt(GRAZE) radius) at most.
+# from the discriminant's is band / (2 sqrt(GRAZE) radius) at most. A
+# sphere stiff at GRAZE tries the wider ones of GRAZES in turn (a small
+# sphere, whose normal takes the hit's error over its radius): more of its
+# rays graze it, each made exactly, and the rest are settled.
 GRAZE = 1e-6
+GRAZES = (GRAZE, 1e-5, 1e-4, 1e-3)
 
 
 class PlanBounds:
@@ -252,14 +256,28 @@ def sphere_bounds(plan, radius, size, c, colouring, ambient, light_color, light_
     # q = f - (b/a) d, the ray's closest approach to the centre
     q_error = 1.8 * f_error + 2 * reach * plan.direction + 12 * u * reach
     band = 2.2 * r * q_error + q_error * q_error + 10 * u * r * r
-    # A ray whose discriminant is D moves its hit by band / (2 sqrt D) at
-    # most for the discriminant's error: above graze, by budget at most.
-    graze = max(2 * band, GRAZE * r * r)
-    budget = band / (2 * math.sqrt(graze))
     # t's relative error away from grazing, then the hit's
     t_error = (c_error / abs(c) + (1.8 * f_error + reach * plan.direction + 3 * u * reach)
                / math.sqrt(abs(c)) + 4 * u)
     hit = u * eye + (reach + r) * (t_error + plan.direction + 3 * u) + u * (eye + reach + r)
+    for graze in GRAZES:
+        made = _hit_bounds(plan, r, size, reach, hit, band, graze, colouring, ambient,
+                           light_color, light_gap, view_gap)
+        if not made.stiff:
+            break
+    return made
+
+
+def _hit_bounds(plan, r, size, reach, hit, band, graze, colouring, ambient, light_color,
+                light_gap, view_gap):
+    """Return sphere_bounds' SphereBounds for rays whose discriminant is
+    above graze times the radius squared (STIFF where they leave a
+    margin)."""
+    u = UNIT
+    # A ray whose discriminant is D moves its hit by band / (2 sqrt D) at
+    # most for the discriminant's error: above graze, by budget at most.
+    graze = max(2 * band, graze * r * r)
+    budget = band / (2 * math.sqrt(graze))
     colour, finish = colouring[:3], colouring[3:]
     ka, kd, ks, roughness = map(abs, finish)
     exponent = 1 / roughness if finish[3] > 0 and finish[2] != 0 else 0.0
@@ -347,15 +365,17 @@ def pixel_channel_error(plan, bounds, discriminant, light_distance, view_distanc
 
 
 def blocker_bounds(plan, radius, size):
-    """Return (away, band, graze, c_error, b_error) of a sphere of this
-    radius, of centre coordinates up to size in magnitude, as the blocker
-    of shadow rays from the p_e of ordinary spheres (plan.own_p_e,
-    plan.own_direction: their largest errors; plan.extent: the size of the
-    scene): a shadow ray with f = p_e -
+    """Return (away, band, graze, c_error, b_error, f_error, direction) of
+    a sphere of this radius, of centre coordinates up to size in
+    magnitude, as the blocker of shadow rays from the p_e of ordinary
+    spheres (plan.own_p_e, plan.own_direction: their largest errors;
+    plan.extent: the size of the scene): a shadow ray with f = p_e -
     centre leaves it from outside, missing it, when f.f > away and b > 0;
     its discriminant is settled outside (-band, band), and errs by at most
     graze / sqrt(discriminant) in its root; c's sign is settled beyond
-    c_error, b's beyond b_error. A sphere beyond the numbers floats hold
+    c_error, b's beyond b_error, for the farthest f of the scene (f within
+    f_error a component, L_dir within direction: blocker_bounds_at gives
+    the bounds for a given f). A sphere beyond the numbers floats hold
     safely gets band nan (never settled)."""
     r = abs(radius)
     u = UNIT
@@ -365,12 +385,30 @@ def blocker_bounds(plan, radius, size):
     kappa = 2 * f_error + spread * spread / max(r, 1e-300)
     away = (r + kappa) * (r + kappa) * (1 + 8 * u)
     if not (1e-100 < r < 1e100 and size < 1e100 and math.isfinite(reach)):
-        return (away if math.isfinite(away) else math.inf), math.nan, 0.0, 0.0, 0.0
-    q_error = 1.8 * f_error + 2 * reach * plan.own_direction + 12 * u * reach
-    band = 2.2 * r * q_error + q_error * q_error + 10 * u * r * r
-    c_error = 3.6 * reach * f_error + 4 * u * (reach * reach + r * r)
-    b_error = 1.8 * f_error + reach * plan.own_direction + 3 * u * reach
-    return away, band, 0.5 * band, c_error, b_error
+        return (away if math.isfinite(away) else math.inf), math.nan, 0.0, 0.0, 0.0, 0.0, 0.0
+    band, c_error, b_error = _blocker_errors(reach, r * r, f_error, plan.own_direction)
+    return away, band, 0.5 * band, c_error, b_error, f_error, plan.own_direction
+
+
+def _blocker_errors(reach, radius_squared, f_error, direction):
+    """Return blocker_bounds' band, c_error and b_error for |f| at most
+    reach."""
+    u = UNIT
+    q_error = 1.8 * f_error + 2 * reach * direction + 12 * u * reach
+    band = (2.2 * math.sqrt(radius_squared) * q_error + q_error * q_error
+            + 10 * u * radius_squared)
+    c_error = 3.6 * reach * f_error + 4 * u * (reach * reach + radius_squared)
+    b_error = 1.8 * f_error + reach * direction + 3 * u * reach
+    return band, c_error, b_error
+
+
+def blocker_bounds_at(f_squared, radius_squared, f_error, direction):
+    """Return (band, c_error, b_error) of a shadow ray whose f.f came out
+    as f_squared: blocker_bounds' with |f| bounded by this f's own length
+    (its float, grown by its rounding and f's error), not the scene's
+    farthest."""
+    reach = 1.01 * math.sqrt(f_squared) + 2 * f_error
+    return _blocker_errors(reach, radius_squared * 1.01, f_error, direction)
 
 
 def shell_gap(point, center, radius):

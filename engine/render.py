@@ -34,6 +34,7 @@ from data import Ray, Vector
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
 from . import decide, processes
+from .decide import blocker_bounds_at
 from .culling import (AWAY_LEAST_B, BOX_RANGE, NO_CONE, LightBuffer, ScreenBins,
                       light_cone)
 from .image import CAPTURE, P3_TEXT, SLOTS, p3_header
@@ -79,8 +80,8 @@ _ERROR_AT = len(Shading._fields) - 1
 
 # For each shadow ray's test of a sphere: the centre, radius**2, the least
 # f.f for the test's early out, the sphere's culling.light_cone, and the
-# bounds that settle the rest (decide.blocker_bounds' band, graze, c_error
-# and b_error, as a tuple).
+# bounds that settle the rest (decide.blocker_bounds' band, graze, c_error,
+# b_error, f_error and direction, as a tuple).
 Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away mx my mz limit_cone '
                     'reach settle')
 
@@ -636,13 +637,18 @@ def _cast(plan, rows, encoding, row_start, first, dxs):
                             qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
                             discriminant = radius_squared - (qx * qx + qy * qy
                                                              + qz * qz)
-                            band, graze, c_error, b_error = settle
+                            band, graze, c_error, b_error, f_error, direction = settle
                             if discriminant < -band:
                                 continue  # certainly missed
                             shadow_c = f_squared - radius_squared
-                            if (not discriminant > band + band
-                                    or not abs(shadow_c) > c_error):
-                                raise Careful  # grazed, or p_e about on its surface
+                            if not (discriminant > band + band and abs(shadow_c) > c_error):
+                                # The bounds hold for the scene's farthest
+                                # p_e; this one's f is known.
+                                band, c_error, b_error = blocker_bounds_at(
+                                    f_squared, radius_squared, f_error, direction)
+                                if (not discriminant > band + band
+                                        or not abs(shadow_c) > c_error):
+                                    raise Careful  # grazed, or p_e about on its surface
                             if shadow_c > 0.0:  # from outside: roots of the sign of -b
                                 if not abs(shadow_b) > b_error:
                                     raise Careful

@@ -6,6 +6,7 @@ every decision the floats settle; and a channel no precision settles."""
 
 import io
 import os
+import random
 import unittest
 
 import cast
@@ -118,6 +119,33 @@ class TestDecisionsOnTheirEdge(unittest.TestCase):
                 self.assertTrue(render.image_text(plan, 1).encode()
                                 == read_bytes(sample(*reference)))
         self.assertEqual(self.counted.calls, 0)
+
+    def test_small_spheres_are_settled_in_floats(self):
+        # Spheres of radius 0.0158 (as 100,000 of samples/large_scene.py's
+        # have), 30 to 40 from the eye, over a floor of radius 10,000 (348
+        # pixels made exactly at the narrowest band): a hit's error over so small
+        # a radius leaves the normal too loose at the narrowest grazing
+        # band, so their bounds take a wider one (decide.GRAZES), and a
+        # shadow ray's bounds are taken again at its own distance where the
+        # scene-wide ones do not settle it. Few pixels are made exactly,
+        # and the image is the one made with every pixel exact.
+        rng = random.Random(7)
+        lines = ['0 -10010 10 10000 0.8 0.8 0.7 0.2 0.4 0.5 0.05']
+        lines += ['%.5f %.5f %.5f 0.0158 %.3f %.3f %.3f 0.2 0.4 0.5 0.05'
+                  % (rng.uniform(-1.0, 1.0), rng.uniform(-0.75, 0.75), rng.uniform(30.0, 40.0),
+                     rng.random(), rng.random(), rng.random()) for _ in range(400)]
+        argv = ('-view', '-0.3', '0.3', '-0.225', '0.225', '64', '48')
+        fast = render.image_text(prepared_plan(argv, lines), 1)
+        self.assertLess(self.counted.calls, 8)
+        floor_only = render.image_text(prepared_plan(argv, lines[:1]), 1)
+        self.assertGreater(pixels_apart(fast, floor_only), 250)  # the small spheres seen
+        made = decide.sphere_bounds
+        decide.sphere_bounds = lambda *arguments: decide.STIFF
+        try:
+            self.assertEqual(fast, render.image_text(prepared_plan(argv, lines), 1))
+        finally:
+            decide.sphere_bounds = made
+        self.assertGreater(self.counted.calls, 250)
 
     def test_a_channel_no_precision_settles_keeps_the_float_answer_and_says_so(self):
         # 0.7 + (0.1 + 1e-60) x 1 is 204/255 + 1e-60: 204, and doubles give
