@@ -4,6 +4,7 @@ is cast_ray's and whose integers are the renderer's bytes."""
 import contextlib
 import io
 import os
+import tracemalloc
 import unittest
 
 import cast
@@ -77,6 +78,28 @@ class TestExplain(unittest.TestCase):
                             self.assertIn('= (%r, %r, %r).' % colour, lines[-2])
                         pixels += 1
         self.assertEqual(pixels, 4 * 24 * 18 + 400 + 24 * 18)
+
+    def test_one_pixel_costs_one_pixel(self):
+        # A pixel of a 1 x 100,000,000 view (within the pixel limit): its
+        # ray is found alone, no row's y listed first, so the steps take
+        # what one pixel takes, whatever the view's size. Its colour is
+        # cast_ray's for the ray through that pixel, worked out here.
+        lines = sample_lines('sphere.in')
+        scene, rebuilt = self.scene(lines, ['-view', '-10', '10', '-7.5', '7.5',
+                                            '1', '100000000'])
+        tracemalloc.start()
+        try:
+            steps = explain.explain_pixel(scene, 0, 50000000, rebuilt)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+        self.assertLess(peak, 4 * 1024 * 1024)  # a list of 10**8 ys alone is 800 MB
+        ray = cast.eye_ray(Point(0.0, 0.0, -14.0),
+                           Point(-10.0, 7.5 - 50000000 * (15.0 / 100000000), 0.0))
+        colour = cast.cast_ray(ray, list(scene.spheres), Color(*scene.ambient),
+                               Light(Point(*scene.light[:3]), Color(*scene.light[3:])),
+                               Point(0.0, 0.0, -14.0))
+        self.assertIn('= (%r, %r, %r).' % (colour.r, colour.g, colour.b), steps[-2])
 
     def test_a_pixel_in_a_shadow(self):
         # sphere.in: the floor (sphere 2) below the magenta sphere, in its
