@@ -170,29 +170,30 @@ class ScreenBins:
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
         (sequences, computed on demand if need be) on the plane z = plane_z
         and spheres, a list of (x, y, z, radius) tuples; the pixels list
-        items[index] for each sphere (by default its index). cull=False puts
-        every sphere in every pixel, and so does everywhere[index] True for
-        one sphere."""
+        items[index] for each sphere (by default its index), looked up the
+        first time a row its box reaches is asked for (items may make it
+        then). cull=False puts every sphere in every pixel, and so does
+        everywhere[index] True for one sphere."""
         self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
         depth = plane_z - ez  # the z component of every primary ray
         whole = (0, self.width - 1, 0, self.height - 1)
-        boxes = []  # (index, item, i0, i1, j0, j1)
+        boxes = []  # (index, i0, i1, j0, j1)
         if not cull:
-            boxes = [(index, self.items[index]) + whole for index in range(len(spheres))]
+            boxes = [(index,) + whole for index in range(len(spheres))]
         elif depth == 0.0:
             for index, (x, y, z, radius) in enumerate(spheres):
                 fz = ez - z
                 if fz * fz <= radius * radius:
-                    boxes.append((index, self.items[index]) + whole)
+                    boxes.append((index,) + whole)
         else:
             side = 1.0 if depth > 0.0 else -1.0
             columns = _Monotone(_slopes(xs, ex, abs(depth)))
             rows = _Monotone(_slopes(ys, ey, abs(depth)))
             for index, (x, y, z, radius) in enumerate(spheres):
                 if everywhere is not None and everywhere[index]:
-                    boxes.append((index, self.items[index]) + whole)
+                    boxes.append((index,) + whole)
                     continue
                 # An overflowing difference makes slope_range give every slope.
                 x_range = slope_range(x - ex, (z - ez) * side, radius)
@@ -202,17 +203,21 @@ class ScreenBins:
                 i0, i1 = columns.span(*x_range)
                 j0, j1 = rows.span(*y_range)
                 if i0 <= i1 and j0 <= j1:
-                    boxes.append((index, self.items[index], i0, i1, j0, j1))
+                    boxes.append((index, i0, i1, j0, j1))
         # In the order of their first rows, for the sweep.
-        boxes.sort(key=lambda box: box[4])
+        boxes.sort(key=lambda box: box[3])
         self._by_first_row = boxes
         self._restart()
 
     @property
     def boxes(self):
         """Each sphere's box, (index, i0, i1, j0, j1), in scene order."""
-        return sorted((index, i0, i1, j0, j1)
-                      for index, _, i0, i1, j0, j1 in self._by_first_row)
+        return sorted(self._by_first_row)
+
+    def boxed(self):
+        """Return the indices of the spheres with a box, in the order of
+        their first rows."""
+        return [box[0] for box in self._by_first_row]
 
     def _restart(self):
         """Begin the sweep over the rows again from the top."""
@@ -226,10 +231,11 @@ class ScreenBins:
         from start to stop - 1, in scene order."""
         if start < self._swept_to:
             self._restart()
-        by_first_row, active = self._by_first_row, self._active
+        by_first_row, active, items = self._by_first_row, self._active, self.items
         added = False
-        while self._next < len(by_first_row) and by_first_row[self._next][4] < stop:
-            active.append(by_first_row[self._next])
+        while self._next < len(by_first_row) and by_first_row[self._next][3] < stop:
+            index, i0, i1, j0, j1 = by_first_row[self._next]
+            active.append((index, items[index], i0, i1, j0, j1))
             self._next += 1
             added = True
         kept = [box for box in active if box[5] >= start]

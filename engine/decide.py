@@ -235,7 +235,7 @@ STIFF = SphereBounds(True)
 
 
 def sphere_bounds(plan, radius, size, c, colouring, ambient, light_color, light_gap,
-                  view_gap):
+                  view_gap, geometries=None):
     """Return the SphereBounds of a sphere of this radius, of centre
     coordinates up to size in magnitude, for the PlanBounds plan (c:
     f.f - radius**2 as the plan computed it, or a number nearer 0 of its
@@ -243,16 +243,66 @@ def sphere_bounds(plan, radius, size, c, colouring, ambient, light_color, light_
     scene line's numbers; ambient and light_color the scene's; light_gap
     and view_gap at most the distances from the light and the eye to its
     shell, the sphere grown by 0.01). Stiff where any bound would leave its
-    margin, or the numbers leave those the floats hold safely."""
+    margin, or the numbers leave those the floats hold safely.
+
+    The bounds of the hit and its geometry (at each grazing band) depend
+    on none of the colouring: geometries, a dict, keeps them for the
+    spheres of one radius, size, c and gaps, whatever their colours, and
+    under None the narrowest band that settled one of them, where the next
+    one starts (any band gives sound bounds: a narrower one only makes
+    fewer pixels exactly)."""
     r = abs(radius)
     if plan.stiff or not (1e-100 < r < 1e100 and size < 1e100 and math.isfinite(c)):
         return STIFF
+    start = 0 if geometries is None else geometries.get(None, 0)
+    for at in range(start, len(GRAZES)):
+        graze = GRAZES[at]
+        geometry = None if geometries is None else geometries.get(graze)
+        if geometry is None:
+            geometry = _geometry(plan, r, size, c, light_gap, view_gap, graze)
+            if geometries is not None:
+                geometries[graze] = geometry
+        if geometry:
+            made = _shaded(geometry, colouring, ambient, light_color)
+            if not made.stiff:
+                if geometries is not None:
+                    geometries[None] = at
+                return made
+    return STIFF
+
+
+def group_errors(plan, radius, size, c, light_gap, view_gap, geometries):
+    """Return (p_e, direction): the largest errors of p_e and L_dir that
+    sphere_bounds gives any sphere of this radius with these worst size,
+    c and gaps and the same geometries (a dict, which keeps the group's
+    geometry: see sphere_bounds), those of its narrowest grazing band
+    whose geometry holds ((0.0, 0.0) where none does: every such sphere
+    is stiff)."""
+    r = abs(radius)
+    if plan.stiff or not (1e-100 < r < 1e100 and size < 1e100 and math.isfinite(c)):
+        return 0.0, 0.0
+    for graze in GRAZES:
+        geometry = geometries.get(graze)
+        if geometry is None:
+            geometry = geometries[graze] = _geometry(plan, r, size, c, light_gap, view_gap,
+                                                     graze)
+        if geometry:
+            return geometry[5], geometry[6]
+    return 0.0, 0.0
+
+
+def _geometry(plan, r, size, c, light_gap, view_gap, graze):
+    """Return the errors of a hit of rays whose discriminant is above
+    graze times the radius squared, and of its p_e, L_dir, L . N and
+    R . V_dir, as (graze, sizes, hit, band, distance, p_e, direction,
+    l_dot_n, intensity): sphere_bounds' without the colouring; () where
+    they leave a margin (the sphere is stiff)."""
     eye, u = plan.eye, UNIT
     reach = 1.8 * (eye + size)            # |f| = |eye - centre| at most
     f_error = 2 * u * (eye + size)        # of each component of f
     c_error = 3.6 * reach * f_error + 4 * u * (reach * reach + r * r)
     if not abs(c) > 2 * c_error:
-        return STIFF                       # the eye near the surface
+        return ()                          # the eye near the surface
     # q = f - (b/a) d, the ray's closest approach to the centre
     q_error = 1.8 * f_error + 2 * reach * plan.direction + 12 * u * reach
     band = 2.2 * r * q_error + q_error * q_error + 10 * u * r * r
@@ -260,46 +310,41 @@ def sphere_bounds(plan, radius, size, c, colouring, ambient, light_color, light_
     t_error = (c_error / abs(c) + (1.8 * f_error + reach * plan.direction + 3 * u * reach)
                / math.sqrt(abs(c)) + 4 * u)
     hit = u * eye + (reach + r) * (t_error + plan.direction + 3 * u) + u * (eye + reach + r)
-    for graze in GRAZES:
-        made = _hit_bounds(plan, r, size, reach, hit, band, graze, colouring, ambient,
-                           light_color, light_gap, view_gap)
-        if not made.stiff:
-            break
-    return made
-
-
-def _hit_bounds(plan, r, size, reach, hit, band, graze, colouring, ambient, light_color,
-                light_gap, view_gap):
-    """Return sphere_bounds' SphereBounds for rays whose discriminant is
-    above graze times the radius squared (STIFF where they leave a
-    margin)."""
-    u = UNIT
     # A ray whose discriminant is D moves its hit by band / (2 sqrt D) at
     # most for the discriminant's error: above graze, by budget at most.
     graze = max(2 * band, graze * r * r)
     budget = band / (2 * math.sqrt(graze))
+    sizes = (r, size, reach)
+    errors = _shading_errors(plan, sizes, hit + budget, light_gap, view_gap)
+    if errors is None or not errors[2] < MARGIN:
+        return ()
+    return (graze, sizes, hit, band, hit + budget + 4 * u * (reach + r)) + errors
+
+
+def _shaded(geometry, colouring, ambient, light_color):
+    """Return the SphereBounds of a sphere of this _geometry and colouring
+    (STIFF where its channels may leave their slot)."""
+    graze, sizes, hit, band, distance, p_e, direction, l_dot_n_error, intensity_error = geometry
     colour, finish = colouring[:3], colouring[3:]
     ka, kd, ks, roughness = map(abs, finish)
     exponent = 1 / roughness if finish[3] > 0 and finish[2] != 0 else 0.0
-    saturated = tuple(saturates(s, finish[:3], a, l)
-                      for s, a, l in zip(colour, ambient, light_color))
+    if exponent and not intensity_error < MARGIN:
+        return STIFF
+    # (No channel's ambient term reaches 1: none saturates, the usual case.)
+    saturated = UNSATURATED if max(
+        s * finish[0] * a for s, a in zip(colour, ambient)) < 1.0 else tuple(
+            saturates(s, finish[:3], a, l) for s, a, l in zip(colour, ambient, light_color))
     # the largest ambient, diffuse and specular factor of a channel that is
     # not 255 throughout (a bound for every channel: one tuple a sphere)
     factors = [(s * ka * a, l * s * kd, l * ks)
                for s, a, l, full in zip(map(abs, colour), map(abs, ambient),
                                         map(abs, light_color), saturated) if not full]
     factors = tuple(map(max, zip(*factors))) if factors else NO_FACTORS
-    made = SphereBounds(False, graze, sizes=(r, size, reach), hit=hit, band=band,
+    made = SphereBounds(False, graze, sizes=sizes, hit=hit, band=band,
                         factors=factors, exponent=exponent)
-    if True in saturated:
+    if saturated is not UNSATURATED:
         made.saturated = saturated
-    made.distance = hit + budget + 4 * u * (reach + r)
-    errors = _shading_errors(plan, made, hit + budget, light_gap, view_gap)
-    if errors is None:
-        return STIFF
-    made.p_e, made.direction, l_dot_n_error, intensity_error = errors
-    if not (l_dot_n_error < MARGIN and (not exponent or intensity_error < MARGIN)):
-        return STIFF
+    made.distance, made.p_e, made.direction = distance, p_e, direction
     made.channel = _channel_error(made, l_dot_n_error, intensity_error, 1.0)
     return made if made.channel < STIFF_CHANNEL else STIFF
 
@@ -317,12 +362,13 @@ def saturates(surface, finish, ambient, light):
     return surface * ka * ambient >= 1.0 + 1e-12
 
 
-def _shading_errors(plan, bounds, hit_error, light_gap, view_gap):
+def _shading_errors(plan, sizes, hit_error, light_gap, view_gap):
     """Return the errors of p_e, L_dir, L . N and R . V_dir for a hit off
-    by hit_error, the light light_gap from p_e and the eye view_gap (less
-    their own errors); None where either gap may be 0."""
+    by hit_error of a sphere of these sizes (radius, size, reach), the
+    light light_gap from p_e and the eye view_gap (less their own errors);
+    None where either gap may be 0."""
     u, eye = UNIT, plan.eye
-    r, size, reach = bounds.sizes
+    r, size, reach = sizes
     normal_error = 2.2 * (hit_error + 2 * u * (size + eye + reach + r)) / r + 4 * u
     p_e_error = hit_error + 0.02 * normal_error + 2 * u * (size + r + 0.01)
     light_gap -= p_e_error + 4 * u * (plan.light + size + r)
@@ -358,7 +404,7 @@ def pixel_channel_error(plan, bounds, discriminant, light_distance, view_distanc
     light's distance and the eye's from p_e, and its highlight (0 for
     none)."""
     hit_error = bounds.hit + bounds.band / (2 * math.sqrt(discriminant))
-    errors = _shading_errors(plan, bounds, hit_error, light_distance, view_distance)
+    errors = _shading_errors(plan, bounds.sizes, hit_error, light_distance, view_distance)
     if errors is None:
         return math.inf
     return _channel_error(bounds, errors[2], errors[3], highlight)

@@ -88,6 +88,11 @@ Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away mx my mz limit_cone 
 # With this many spheres or fewer, trying them all beats a light buffer.
 _FEW_SPHERES = 4
 
+# A scene of more spheres makes a sphere's Primary, colouring and bounds
+# only when a row first asks for it (ScenePlan._compile_lazy); one of this
+# many or fewer makes every one at once, before the rows are shared out.
+_EAGER_MOST = 1 << 15
+
 # Colour products can reach nan (inf * 0) only with factors beyond this.
 _COLOUR_RANGE = 1e100
 
@@ -149,7 +154,11 @@ class ScenePlan:
             light_plain = culls and is_plain(*self.light)
             self.colour_careful = not within_colour_range(
                 tuple(scene.ambient) + self.light_color)
-            self._compile(scene, culls, light_plain)
+            if (light_plain and isinstance(scene.spheres, SphereArray)
+                    and scene.exact is None and len(scene.spheres) > _EAGER_MOST):
+                self._compile_lazy(scene, culls, light_plain)
+            else:
+                self._compile(scene, culls, light_plain)
             # The shadow test's early out is proven for plain spheres.
             self.away_b = AWAY_LEAST_B if culls else inf
 
@@ -176,9 +185,9 @@ class ScenePlan:
                                        or not within_colour_range(numbers[4:10]))
             entry = [index, numbers, (fx, fy, fz), c, size, colouring, None]
             kept.append(entry)
-            # The spheres of a radius and a colouring, on one side of the
-            # eye, share the bounds of the worst of them.
-            key = (radius, id(colouring), c > 0.0)
+            # The spheres of a radius, on one side of the eye, share the
+            # bounds of the worst of them (with their own colourings).
+            key = (radius, c > 0.0)
             group = groups.get(key)
             if group is None:
                 groups[key] = [size, abs(c), [entry]]
@@ -197,7 +206,7 @@ class ScenePlan:
         self.kept_bounds = [entry[6] for entry in kept]
         self.primary, self.shadow = [], []
         boxes, everywhere, blockers = [], [], {}
-        for (radius, _, _), (size, _, _) in groups.items():  # the largest size a radius
+        for (radius, _), (size, _, _) in groups.items():  # the largest size a radius
             blockers[radius] = max(blockers.get(radius, 0.0), size)
         for radius, size in blockers.items():  # one for the spheres of a radius
             made = decide.blocker_bounds(self.bounds, radius, size)
@@ -220,31 +229,139 @@ class ScenePlan:
         self.light_buffer = (LightBuffer(self.light, boxes, self.shadow)
                              if buffered else None)
 
+    def _compile_lazy(self, scene, culls, light_plain):
+        """_compile for a large scene (a SphereArray of more than
+        _EAGER_MOST spheres, lit from plain numbers): every sphere's Shadow
+        and the light buffer, made here; a sphere's Primary, its colouring
+        and its decide.SphereBounds only the first time a row its screen box
+        reaches asks (_primary_of), by each process for itself. The bounds
+        of the spheres of a radius on one side of the eye are their group's
+        worst, over the spheres with a screen box (only those have a p_e),
+        which also gives the plan's largest errors; a sphere stiff at its
+        group's bounds stays stiff."""
+        ex, ey, ez = self.eye
+        gaps = self._gaps(scene)
+        numbers_of = scene.spheres.numbers
+        kept, boxes, everywhere, blockers, shared = [], [], [], {}, {}
+        for index, numbers in enumerate(rows(scene.spheres)):
+            x, y, z, radius = numbers[:4]
+            if not radius * radius > 0.0 and _plain(x, y, z, radius):
+                continue
+            size = max(abs(x), abs(y), abs(z))
+            kept.append(index)
+            boxes.append((x, y, z, radius))
+            everywhere.append(not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE))
+            if size > blockers.get(radius, -1.0):
+                blockers[radius] = size
+            if not within_colour_range(numbers[4:10]):
+                self.colour_careful = True
+        self.indices = kept
+        self._primaries, self._shared, self._made_index, self._bounds_of = (
+            [None] * len(kept), {}, {}, {})
+        self.primary = _Made(self._primary_of, len(kept))
+        self.bins = ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
+                               everywhere, self.plane_z)
+        # The groups, over the spheres with a screen box.
+        groups = {}
+        for position in self.bins.boxed():
+            x, y, z, radius = boxes[position]
+            fx, fy, fz = ex - x, ey - y, ez - z
+            c = (fx * fx + fy * fy + fz * fz) - radius * radius
+            size = max(abs(x), abs(y), abs(z))
+            if gaps is None:
+                numbers = (x, y, z)
+                light_gap = decide.shell_gap(self.light, numbers, radius)
+                view_gap = decide.shell_gap(self.eye, numbers, radius)
+            else:
+                light_gap, view_gap = gaps
+            group = groups.get((radius, c > 0.0))
+            if group is None:
+                groups[radius, c > 0.0] = [size, abs(c), light_gap, view_gap, {}, {}]
+            else:
+                group[:4] = (max(group[0], size), min(group[1], abs(c)),
+                             min(group[2], light_gap), min(group[3], view_gap))
+        self._groups, p_e, direction = groups, 0.0, 0.0
+        for (radius, outside), (size, least_c, light_gap, view_gap, geometries, _) in (
+                groups.items()):
+            errors = decide.group_errors(self.bounds, radius, size,
+                                         least_c if outside else -least_c,
+                                         light_gap, view_gap, geometries)
+            p_e, direction = max(p_e, errors[0]), max(direction, errors[1])
+        self.bounds.own_p_e, self.bounds.own_direction = p_e, direction
+        for radius, size in blockers.items():  # one for the spheres of a radius
+            made = decide.blocker_bounds(self.bounds, radius, size)
+            blockers[radius] = (made[0], made[1:])
+        self._coned = light_plain
+        self.shadow = []
+        for index in kept:
+            numbers = numbers_of[index * FIELDS:index * FIELDS + 4]
+            x, y, z, radius = numbers
+            coned = light_plain and _plain(x, y, z, radius)
+            self.shadow.append(self._compile_sphere(numbers, None, None, None, coned, shared,
+                                                    blockers[radius], None)[1])
+        self.light_buffer = LightBuffer(self.light, boxes, self.shadow)
+
+    def _primary_of(self, position):
+        """Return the Primary tuple of the sphere at position among the kept
+        ones of a lazy plan (_compile_lazy), made the first time."""
+        primary = self._primaries[position]
+        if primary is not None:
+            return primary
+        index = self.indices[position]
+        start = index * FIELDS
+        numbers = tuple(self.scene.spheres.numbers[start:start + FIELDS])
+        x, y, z, radius = numbers[:4]
+        ex, ey, ez = self.eye
+        fx, fy, fz = ex - x, ey - y, ez - z
+        c = (fx * fx + fy * fy + fz * fz) - radius * radius
+        shared = self._shared
+        colouring = shared.get(numbers[4:]) if index not in self.source_texts else None
+        if colouring is None:
+            colouring = self._colouring(index, numbers, shared)
+        size, least_c, light_gap, view_gap, geometries, made = self._groups[radius, c > 0.0]
+        bounds = made.get(id(colouring))
+        if bounds is None:
+            bounds = decide.sphere_bounds(
+                self.bounds, radius, size, least_c if c > 0.0 else -least_c, numbers[4:],
+                self.scene.ambient, self.light_color, light_gap, view_gap, geometries)
+            if len(made) < _SHARED_MOST:
+                made[id(colouring)] = bounds
+        shadow = self.shadow[position]
+        primary = self._primaries[position] = self._compile_sphere(
+            numbers, (fx, fy, fz), c, bounds, False, shared, None, colouring, shadow)[0]
+        shading = primary[-1][-1]
+        self._bounds_of[id(shading)] = bounds
+        for found in (self._made_index, getattr(self, '_index_of', None) or {}):
+            found[id(primary)] = found[id(shading)] = index
+        return primary
+
     def _bound(self, groups, gaps, scene):
         """Give each sphere of groups ({key: [largest size, least |c|,
         entries]}) its decide.SphereBounds: its group's, taken at the
         group's worst (the gaps to the light and the eye of the scene's box,
-        or the least of the group's own), or where those make it stiff, its
-        own."""
-        for (radius, _, outside), (size, least_c, entries) in groups.items():
-            colouring = entries[0][1][4:]
+        or the least of the group's own) with its own colouring, or where
+        those make it stiff, its own."""
+        for (radius, outside), (size, least_c, entries) in groups.items():
             if gaps is None:
                 light_gap = min(decide.shell_gap(self.light, e[1], radius) for e in entries)
                 view_gap = min(decide.shell_gap(self.eye, e[1], radius) for e in entries)
             else:
                 light_gap, view_gap = gaps
-            bounds = decide.sphere_bounds(self.bounds, radius, size,
-                                          least_c if outside else -least_c, colouring,
-                                          scene.ambient, self.light_color, light_gap, view_gap)
+            geometries, made = {}, {}  # the group's geometry; bounds by colouring
             for entry in entries:
-                entry[6] = bounds
-            if bounds.stiff and len(entries) > 1:
-                for entry in entries:
+                bounds = made.get(id(entry[5]))
+                if bounds is None:
+                    bounds = made[id(entry[5])] = decide.sphere_bounds(
+                        self.bounds, radius, size, least_c if outside else -least_c,
+                        entry[1][4:], scene.ambient, self.light_color, light_gap, view_gap,
+                        geometries)
+                if bounds.stiff and len(entries) > 1:
                     numbers = entry[1]
-                    entry[6] = decide.sphere_bounds(
-                        self.bounds, radius, entry[4], entry[3], colouring, scene.ambient,
+                    bounds = decide.sphere_bounds(
+                        self.bounds, radius, entry[4], entry[3], numbers[4:], scene.ambient,
                         self.light_color, decide.shell_gap(self.light, numbers, radius),
                         decide.shell_gap(self.eye, numbers, radius))
+                entry[6] = bounds
 
     def _gaps(self, scene):
         """Return (the light's, the eye's) distance from the box that holds
@@ -283,15 +400,20 @@ class ScenePlan:
         ask)."""
         if getattr(self, '_index_of', None) is None:
             found = {}
-            for primary, shadow, index in zip(self.primary, self.shadow, self.indices):
-                found[id(primary)] = found[id(shadow)] = found[id(primary[-1][-1])] = index
+            for shadow, index in zip(self.shadow, self.indices):
+                found[id(shadow)] = index
+            if isinstance(self.primary, _Made):  # those made so far (then each as made)
+                found.update(self._made_index)
+            else:
+                for primary, index in zip(self.primary, self.indices):
+                    found[id(primary)] = found[id(primary[-1][-1])] = index
             self._index_of = found
         return self._index_of
 
     @property
     def bounds_of(self):
         """{id of a Shading: its sphere's decide.SphereBounds}."""
-        if getattr(self, '_bounds_of', None) is None:
+        if getattr(self, '_bounds_of', None) is None:  # (a lazy plan keeps its own)
             self._bounds_of = {id(primary[-1][-1]): bounds for primary, bounds
                                in zip(self.primary, self.kept_bounds)}
         return self._bounds_of
@@ -332,20 +454,27 @@ class ScenePlan:
             shared[key] = colouring
         return colouring
 
-    def _compile_sphere(self, numbers, f, c, bounds, coned, shared, settle, colouring):
+    def _compile_sphere(self, numbers, f, c, bounds, coned, shared, settle, colouring,
+                        shadow=None):
         """Return the Primary and the Shadow tuple of a sphere (its numbers,
         f = eye - centre, c, its decide.SphereBounds; the light cone only
-        where coned; settle its decide.blocker_bounds; its colouring). Each
-        tuple is written out from variables named as its layout's fields;
-        spheres of one radius share its square's float (shared keeps it)."""
+        where coned; settle its decide.blocker_bounds; its colouring; its
+        Shadow, where made already: bounds, f, c and colouring are then
+        not needed). Each tuple is written out from variables named as its
+        layout's fields; spheres of one radius share its square's float
+        (shared keeps it)."""
         x, y, z, radius = numbers[:4]
-        lx, ly, lz = self.light
-        sx, sy, sz = x, y, z
-        radius_squared = shared.setdefault(radius * radius, radius * radius)
-        mx, my, mz, limit_cone, reach = (light_cone((lx, ly, lz), (sx, sy, sz), radius)
-                                         if coned else NO_CONE)
-        away, settle = settle
-        shadow = (sx, sy, sz, radius_squared, away, mx, my, mz, limit_cone, reach, settle)
+        if shadow is None:
+            lx, ly, lz = self.light
+            sx, sy, sz = x, y, z
+            radius_squared = shared.setdefault(radius * radius, radius * radius)
+            mx, my, mz, limit_cone, reach = (light_cone((lx, ly, lz), (sx, sy, sz), radius)
+                                             if coned else NO_CONE)
+            away, settle = settle
+            shadow = (sx, sy, sz, radius_squared, away, mx, my, mz, limit_cone, reach, settle)
+            if bounds is None:
+                return None, shadow
+        radius_squared = shadow[3]
 
         cx, cy, cz = x, y, z
         (ambient_red, ambient_green, ambient_blue, surface_red, surface_green,
@@ -418,6 +547,24 @@ def within_colour_range(factors):
     """Return True when no product of the colour factors can overflow into
     nan (inf * 0): all of them within _COLOUR_RANGE."""
     return max(map(abs, factors)) <= _COLOUR_RANGE
+
+
+class _Made:
+    """A lazy plan's Primary tuples as a sequence: make(position) gives
+    the one at a position, making it the first time."""
+
+    __slots__ = ('make', 'count')
+
+    def __init__(self, make, count):
+        self.make, self.count = make, count
+
+    def __len__(self):
+        return self.count
+
+    def __getitem__(self, position):
+        if not 0 <= position < self.count:
+            raise IndexError(position)
+        return self.make(position)
 
 
 class _Pixels:
@@ -717,15 +864,15 @@ def _one_place(plan, first, second):
     """Return True when the spheres of the Shadings first and second are
     one sphere, in place and size, exactly (the same numbers, and the same
     words where a word is kept): every ray meets them at one point."""
-    places = getattr(plan, '_places', None)
-    if places is None:
-        texts, places = plan.source_texts, {}
-        numbers = [tuple(row[:4]) for row in rows(plan.scene.spheres)]
-        for primary, index in zip(plan.primary, plan.indices):
-            words = tuple((texts.get(index) or [None] * 4)[:4])
-            places[id(primary[-1][-1])] = numbers[index] + words
-        plan._places = places
-    return places[id(first)] == places[id(second)]
+    texts, spheres = plan.source_texts, plan.scene.spheres
+    places = []
+    for shading in (first, second):
+        index = plan.index_of[id(shading)]
+        numbers = (tuple(spheres.numbers[index * FIELDS:index * FIELDS + 4])
+                   if isinstance(spheres, SphereArray) else
+                   next(rows(spheres[index:index + 1]))[:4])
+        places.append(numbers + tuple((texts.get(index) or [None] * 4)[:4]))
+    return places[0] == places[1]
 
 
 def _overflowed(plan, shading, red, green, blue):
@@ -793,7 +940,7 @@ def _exact_pixel(plan, column, row, candidates):
     if candidates:
         primary = [index_of[id(item)] for item in candidates]
     else:
-        primary = [index_of[id(item)] for item in plan.primary]
+        primary = list(plan.indices)
     channels, settled = decide.pixel(plan.exact, column, row, primary,
                                      lambda point: _blockers(plan, point))
     if not settled:

@@ -11,17 +11,19 @@ from fractions import Fraction
 import random
 import textwrap
 import unittest
+import unittest.mock
 
 import cast
 import collisions
 from engine import culling, image, processes, render
-from engine.scene import from_objects, load_scene, sphere_from_line
+from engine.scene import Scene, from_objects, load_scene, read_spheres, sphere_from_line
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from vector_math import normalize_vector, vector_from_to
 
 from engine.tests.support import (random_scene, case_count, DEFAULT_LIGHT_AT, fast_image,
                                   plain_sphere, sample, VectorAssertions)
 import exact_reference  # noqa: E402  (samples/, put on the path by support)
+import large_scene  # noqa: E402
 
 
 def teaching_image(*scene):
@@ -207,6 +209,37 @@ class TestRender(unittest.TestCase):
                         scaled = Fraction(repr(c)) * 255
                         self.assertLess(abs(scaled - round(scaled)), Fraction(1, 10 ** 12))
         self.assertGreater(parted, 0)  # the doubles' truncation turns early somewhere
+
+    def test_a_lazy_plan_gives_the_same_bytes(self):
+        # A scene of more than _EAGER_MOST spheres makes a sphere's Primary
+        # only when a row first asks for it, by each process for itself:
+        # the bytes of an eager plan, of one process and of two, and of
+        # brute force (every ray trying every sphere). The scene (made here
+        # with the bound lowered to 64) is samples/large_scene.py's, with
+        # exact twins of some spheres (a tie the first in the file wins,
+        # through the lazy plan's index_of) and a sphere inside another.
+        lines = list(large_scene.sphere_lines(1500, seed=3))
+        view = (-10.0, 10.0, -7.5, 7.5, 40, 30)
+
+        def plan(**options):
+            return render.ScenePlan(Scene(view, 0.0, (0.0, 0.0, -14.0), read_spheres(
+                lines, self.fail), (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)),
+                **options)
+        seen = plan().bins.boxed()[10:14]  # (the floor is the first line)
+        lines += [lines[index] for index in seen] + [
+            '%s %s %s 0.001 1 0 0 0.2 0.4 0.5 0.05' % tuple(lines[seen[0]].split()[:3])]
+        eager = render.image_text(plan(), 1)
+        ties = unittest.mock.patch.object(render, '_one_place', wraps=render._one_place)
+        with unittest.mock.patch.object(render, '_EAGER_MOST', 64), ties as one_place:
+            lazy = plan()
+            self.assertIsInstance(lazy.primary, render._Made)
+            self.assertEqual(render.image_text(lazy, 1), eager)
+            made = sum(primary is not None for primary in lazy._primaries)
+            self.assertLess(made, len(lines) // 2)  # few of them have a screen box
+            self.assertGreater(made, 0)
+            self.assertEqual(render.image_text(plan(), 2), eager)
+            self.assertEqual(render.image_text(plan(cull=False), 1), eager)
+        self.assertGreater(one_place.call_count, 0)
 
     def test_fast_path_same_bytes_for_any_number_of_processes(self):
         rng = random.Random(3)
