@@ -191,19 +191,7 @@ class ScreenBins:
             side = 1.0 if depth > 0.0 else -1.0
             columns = _Monotone(_slopes(xs, ex, abs(depth)))
             rows = _Monotone(_slopes(ys, ey, abs(depth)))
-            for index, (x, y, z, radius) in enumerate(spheres):
-                if everywhere is not None and everywhere[index]:
-                    boxes.append((index,) + whole)
-                    continue
-                # An overflowing difference makes slope_range give every slope.
-                x_range = slope_range(x - ex, (z - ez) * side, radius)
-                y_range = slope_range(y - ey, (z - ez) * side, radius)
-                if x_range is None or y_range is None:
-                    continue
-                i0, i1 = columns.span(*x_range)
-                j0, j1 = rows.span(*y_range)
-                if i0 <= i1 and j0 <= j1:
-                    boxes.append((index, i0, i1, j0, j1))
+            boxes = _boxes(spheres, eye, side, columns, rows, everywhere, whole)
         # In the order of their first rows, for the sweep.
         boxes.sort(key=lambda box: box[3])
         self._by_first_row = boxes
@@ -324,6 +312,74 @@ class _Negated:
         return -self.values[index]
 
 
+def _boxes(spheres, eye, side, columns, rows, everywhere, whole):
+    """Return the screen boxes (index, i0, i1, j0, j1) of spheres that a
+    primary ray may meet: the columns.span of slope_range(x - ex, (z - ez)
+    * side, radius) and the rows.span of slope_range(y - ey, ...), whole
+    for a sphere of everywhere (a list of bools, or None). (An overflowing
+    difference makes slope_range give every slope.)
+
+    slope_range's branch for a circle wholly in front, with its widening,
+    and span are written out here (the same operations in the same order,
+    on the same floats), a sphere's rows only where some column of pixels
+    may see it: a call a sphere and axis costs as much as the arithmetic,
+    and a large scene has a million of them. A test checks the boxes
+    against slope_range and span."""
+    ex, ey, ez = eye
+    margin, root, infinity = MARGIN, math.sqrt, math.inf
+    first_at, last_at = bisect.bisect_left, bisect.bisect_right
+    column_keys, row_keys = columns.keys, rows.keys
+    column_count, row_count = len(column_keys), len(row_keys)
+    columns_down, rows_down = columns.descending, rows.descending
+    boxes = []
+    append = boxes.append
+    for index, (x, y, z, radius) in enumerate(spheres):
+        if everywhere is not None and everywhere[index]:
+            append((index,) + whole)
+            continue
+        v = (z - ez) * side
+        r = abs(radius)
+        if not v > r * 2.0:  # not wholly in front: slope_range itself
+            x_range = slope_range(x - ex, v, radius)
+            y_range = slope_range(y - ey, v, radius)
+            if x_range is not None and y_range is not None:
+                i0, i1 = columns.span(*x_range)
+                j0, j1 = rows.span(*y_range)
+                if i0 <= i1 and j0 <= j1:
+                    append((index, i0, i1, j0, j1))
+            continue
+        depth = v * v - r * r
+        # the columns
+        u = x - ex
+        spread = r * root(u * u + depth)
+        low, high = (u * v - spread) / depth, (u * v + spread) / depth
+        low = (low - margin) / (1.0 + low * margin) if 1.0 + low * margin > 0.0 else -infinity
+        high = (high + margin) / (1.0 - high * margin) if 1.0 - high * margin > 0.0 else infinity
+        if not low <= high:
+            low, high = -infinity, infinity
+        if columns_down:
+            low, high = -high, -low
+        i0 = first_at(column_keys, low)
+        if i0 == column_count or column_keys[i0] > high:
+            continue  # between two columns of pixels
+        i1 = last_at(column_keys, high, i0) - 1
+        # the rows
+        u = y - ey
+        spread = r * root(u * u + depth)
+        low, high = (u * v - spread) / depth, (u * v + spread) / depth
+        low = (low - margin) / (1.0 + low * margin) if 1.0 + low * margin > 0.0 else -infinity
+        high = (high + margin) / (1.0 - high * margin) if 1.0 - high * margin > 0.0 else infinity
+        if not low <= high:
+            low, high = -infinity, infinity
+        if rows_down:
+            low, high = -high, -low
+        j0 = first_at(row_keys, low)
+        if j0 == row_count or row_keys[j0] > high:
+            continue  # between two rows of pixels
+        append((index, i0, i1, j0, last_at(row_keys, high, j0) - 1))
+    return boxes
+
+
 class _Monotone:
     """A sequence of values sorted up or down, searched for the indices
     whose values lie in a range."""
@@ -352,12 +408,16 @@ class LightBuffer:
     light, on a grid over the plane one unit along the axis from the light
     to the scene."""
 
-    def __init__(self, light, spheres, items=None):
-        """Build the buffer for light (x, y, z) and spheres, a list of
+    def __init__(self, light, spheres, items=None, lazy=False):
+        """Build the buffer for light (x, y, z) and spheres, a sequence of
         (x, y, z, radius) tuples; it names items[index] for each sphere (by
-        default its index)."""
+        default its index): where lazy, only the first time a point asks
+        for a cell that holds it (items may make it then)."""
         self.light = light
         items = list(range(len(spheres))) if items is None else items
+        named = items
+        if lazy:  # the cells hold indices until asked for
+            items = range(len(spheres))
         self.always = []
         lx, ly, lz = light
         if not spheres:
@@ -369,24 +429,47 @@ class LightBuffer:
         self.axis = _orthonormal_basis(sx, sy, sz)
         (e1x, e1y, e1z), (e2x, e2y, e2z), (ax, ay, az) = self.axis
         # Each box: its item, and its u and v ranges kept flat (4 floats).
+        # (slope_range's branch for a circle wholly in front, with its
+        # widening, is written out: see _boxes.)
         boxed, ranges = [], array('d')
+        margin, root, infinity, finite = MARGIN, math.sqrt, math.inf, math.isfinite
         for item, (x, y, z, radius) in zip(items, spheres):
             x, y, z = x - lx, y - ly, z - lz
             w = x * ax + y * ay + z * az
             u, v = x * e1x + y * e1y + z * e1z, x * e2x + y * e2y + z * e2z
-            if not math.isfinite(u + v + w):
+            if not finite(u + v + w):
                 self.always.append(item)  # beyond what floats hold
                 continue
-            u_range = slope_range(u, w, radius)
-            v_range = slope_range(v, w, radius)
-            if u_range is None or v_range is None:
-                continue  # wholly behind the light: it blocks nothing ahead
-            if math.inf in (-u_range[0], u_range[1], -v_range[0], v_range[1]):
+            r = abs(radius)
+            if w > r * 2.0:
+                depth = w * w - r * r
+                spread = r * root(u * u + depth)
+                ul, uh = (u * w - spread) / depth, (u * w + spread) / depth
+                ul = (ul - margin) / (1.0 + ul * margin) if 1.0 + ul * margin > 0.0 else -infinity
+                uh = (uh + margin) / (1.0 - uh * margin) if 1.0 - uh * margin > 0.0 else infinity
+                if not ul <= uh:
+                    ul, uh = -infinity, infinity
+                spread = r * root(v * v + depth)
+                vl, vh = (v * w - spread) / depth, (v * w + spread) / depth
+                vl = (vl - margin) / (1.0 + vl * margin) if 1.0 + vl * margin > 0.0 else -infinity
+                vh = (vh + margin) / (1.0 - vh * margin) if 1.0 - vh * margin > 0.0 else infinity
+                if not vl <= vh:
+                    vl, vh = -infinity, infinity
+            else:
+                u_range = slope_range(u, w, radius)
+                v_range = slope_range(v, w, radius)
+                if u_range is None or v_range is None:
+                    continue  # wholly behind the light: it blocks nothing ahead
+                (ul, uh), (vl, vh) = u_range, v_range
+            if ul == -infinity or uh == infinity or vl == -infinity or vh == infinity:
                 self.always.append(item)
             else:
                 boxed.append(item)
-                ranges.extend(u_range + v_range)
+                ranges.extend((ul, uh, vl, vh))
         self._grid(boxed, ranges)
+        if lazy:
+            self.always = [named[index] for index in self.always]
+            self.items, self.candidates = named, self._lazy_candidates
 
     def coordinates(self, x, y, z):
         """Return the (u, v, w) components of a vector along the axes."""
@@ -447,6 +530,27 @@ class LightBuffer:
             area = ((min(side, floor((uh - u0) / size)) - floor((ul - u0) / size) + 1)
                     * (min(side, floor((vh - v0) / size)) - floor((vl - v0) / size) + 1))
             yield area if area <= crowded else 0
+
+    def _lazy_candidates(self, x, y, z):
+        """candidates, for a lazy buffer: a cell's indices become its items
+        the first time a point asks for it."""
+        if self.axis is None:
+            return (), self.always
+        lx, ly, lz = self.light
+        u, v, w = self.coordinates(x - lx, y - ly, z - lz)
+        if not w > 0.0:
+            return None
+        i = (u / w - self.origin[0]) / self.cell_size
+        j = (v / w - self.origin[1]) / self.cell_size
+        if 0.0 <= i < self.side and 0.0 <= j < self.side:
+            at = int(i) * self.side + int(j)
+            cell = self.cells[at]
+            if cell.__class__ is list:  # indices, not yet items
+                cell = self.cells[at] = tuple(map(self.items.__getitem__, cell))
+            return cell or (), self.always
+        if i == i and j == j:  # off the grid: in no sphere's box
+            return (), self.always
+        return None  # beyond what floats hold
 
     def candidates(self, x, y, z):
         """Return two lists that together name the spheres that may block

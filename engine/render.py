@@ -25,7 +25,9 @@ L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums,
 in slots (image.Encoding: a value times 255 SLOTS, plus half a slot).
 """
 
+from array import array
 from collections import namedtuple
+from itertools import compress
 from math import copysign, inf, isfinite, sqrt
 
 from cast import SURFACE_OFFSET, cast_ray, channel_integer
@@ -231,30 +233,47 @@ class ScenePlan:
 
     def _compile_lazy(self, scene, culls, light_plain):
         """_compile for a large scene (a SphereArray of more than
-        _EAGER_MOST spheres, lit from plain numbers): every sphere's Shadow
-        and the light buffer, made here; a sphere's Primary, its colouring
-        and its decide.SphereBounds only the first time a row its screen box
-        reaches asks (_primary_of), by each process for itself. The bounds
+        _EAGER_MOST spheres, lit from plain numbers): the screen bins and
+        the light buffer, made here; a sphere's Primary, its colouring and
+        its decide.SphereBounds only the first time a row its screen box
+        reaches asks (_primary_of), its Shadow the first time a shadow ray's
+        cell holds it, or its Primary is made (_shadow_of), by each process
+        for itself. The bounds
         of the spheres of a radius on one side of the eye are their group's
         worst, over the spheres with a screen box (only those have a p_e),
         which also gives the plan's largest errors; a sphere stiff at its
         group's bounds stays stiff."""
         ex, ey, ez = self.eye
         gaps = self._gaps(scene)
-        numbers_of = scene.spheres.numbers
-        kept, boxes, everywhere, blockers, shared = [], [], [], {}, {}
-        for index, numbers in enumerate(rows(scene.spheres)):
-            x, y, z, radius = numbers[:4]
-            if not radius * radius > 0.0 and _plain(x, y, z, radius):
-                continue
-            size = max(abs(x), abs(y), abs(z))
-            kept.append(index)
-            boxes.append((x, y, z, radius))
-            everywhere.append(not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE))
-            if size > blockers.get(radius, -1.0):
-                blockers[radius] = size
-            if not within_colour_range(numbers[4:10]):
-                self.colour_careful = True
+        numbers = scene.spheres.numbers
+        # The scene a column at a time (passes in C), a sphere at a time
+        # only where a column holds something unusual.
+        columns = [numbers[k::FIELDS] for k in range(4)]
+        xs, ys, zs, radii = columns
+        kept = range(len(radii))
+        if not min(map(abs, radii), default=1.0) > 1e-150:  # a square may not be > 0
+            kept = [index for index, (x, y, z, radius) in enumerate(zip(*columns))
+                    if radius * radius > 0.0 or not _plain(x, y, z, radius)]
+            columns = [array('d', [column[index] for index in kept]) for column in columns]
+            xs, ys, zs, radii = columns
+        sizes = list(map(max, map(abs, xs), map(abs, ys), map(abs, zs)))
+        everywhere = None
+        if not (max(sizes, default=0.0) <= BOX_RANGE
+                and max(map(abs, radii), default=0.0) <= BOX_RANGE):
+            everywhere = [not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE)
+                          for size, radius in zip(sizes, radii)]
+        blockers = {}  # the largest size a radius
+        distinct = set(radii)
+        if len(distinct) <= 8:
+            for radius in distinct:
+                blockers[radius] = max(compress(sizes, map(radius.__eq__, radii)))
+        else:
+            for radius, size in zip(radii, sizes):
+                if size > blockers.get(radius, -1.0):
+                    blockers[radius] = size
+        if not all(within_colour_range(numbers[k::FIELDS]) for k in range(4, 10)):
+            self.colour_careful = True
+        boxes = _Boxes(xs, ys, zs, radii)
         self.indices = kept
         self._primaries, self._shared, self._made_index, self._bounds_of = (
             [None] * len(kept), {}, {}, {})
@@ -291,15 +310,24 @@ class ScenePlan:
         for radius, size in blockers.items():  # one for the spheres of a radius
             made = decide.blocker_bounds(self.bounds, radius, size)
             blockers[radius] = (made[0], made[1:])
-        self._coned = light_plain
-        self.shadow = []
-        for index in kept:
-            numbers = numbers_of[index * FIELDS:index * FIELDS + 4]
+        self._coned, self._blockers = light_plain, blockers
+        self._shadows = [None] * len(kept)
+        self.shadow = _Made(self._shadow_of, len(kept))
+        self.light_buffer = LightBuffer(self.light, boxes, self.shadow, lazy=True)
+
+    def _shadow_of(self, position):
+        """Return the Shadow tuple of the sphere at position among the kept
+        ones of a lazy plan, made the first time."""
+        shadow = self._shadows[position]
+        if shadow is None:
+            index = self.indices[position]
+            numbers = tuple(self.scene.spheres.numbers[index * FIELDS:index * FIELDS + 4])
             x, y, z, radius = numbers
-            coned = light_plain and _plain(x, y, z, radius)
-            self.shadow.append(self._compile_sphere(numbers, None, None, None, coned, shared,
-                                                    blockers[radius], None)[1])
-        self.light_buffer = LightBuffer(self.light, boxes, self.shadow)
+            shadow = self._shadows[position] = self._compile_sphere(
+                numbers, None, None, None, self._coned and _plain(x, y, z, radius),
+                self._shared, self._blockers[radius], None)[1]
+            self._made_index[id(shadow)] = index
+        return shadow
 
     def _primary_of(self, position):
         """Return the Primary tuple of the sphere at position among the kept
@@ -326,13 +354,12 @@ class ScenePlan:
                 self.scene.ambient, self.light_color, light_gap, view_gap, geometries)
             if len(made) < _SHARED_MOST:
                 made[id(colouring)] = bounds
-        shadow = self.shadow[position]
+        shadow = self._shadow_of(position)
         primary = self._primaries[position] = self._compile_sphere(
             numbers, (fx, fy, fz), c, bounds, False, shared, None, colouring, shadow)[0]
         shading = primary[-1][-1]
         self._bounds_of[id(shading)] = bounds
-        for found in (self._made_index, getattr(self, '_index_of', None) or {}):
-            found[id(primary)] = found[id(shading)] = index
+        self._made_index[id(primary)] = self._made_index[id(shading)] = index
         return primary
 
     def _bound(self, groups, gaps, scene):
@@ -398,15 +425,12 @@ class ScenePlan:
         """{id of a Primary, Shadow or Shading: the sphere's index in the
         scene}, made when first asked for (only the pixels made exactly
         ask)."""
+        if isinstance(self.primary, _Made):  # a lazy plan: kept as each is made
+            return self._made_index
         if getattr(self, '_index_of', None) is None:
             found = {}
-            for shadow, index in zip(self.shadow, self.indices):
-                found[id(shadow)] = index
-            if isinstance(self.primary, _Made):  # those made so far (then each as made)
-                found.update(self._made_index)
-            else:
-                for primary, index in zip(self.primary, self.indices):
-                    found[id(primary)] = found[id(primary[-1][-1])] = index
+            for primary, shadow, index in zip(self.primary, self.shadow, self.indices):
+                found[id(primary)] = found[id(shadow)] = found[id(primary[-1][-1])] = index
             self._index_of = found
         return self._index_of
 
@@ -547,6 +571,26 @@ def within_colour_range(factors):
     """Return True when no product of the colour factors can overflow into
     nan (inf * 0): all of them within _COLOUR_RANGE."""
     return max(map(abs, factors)) <= _COLOUR_RANGE
+
+
+class _Boxes:
+    """The centres and radii of a lazy plan's spheres, four columns, as a
+    sequence of (x, y, z, radius) tuples for the culling structures (made
+    as they are read: no tuple is kept a sphere)."""
+
+    __slots__ = ('columns',)
+
+    def __init__(self, *columns):
+        self.columns = columns
+
+    def __len__(self):
+        return len(self.columns[0])
+
+    def __iter__(self):
+        return zip(*self.columns)
+
+    def __getitem__(self, position):
+        return tuple(column[position] for column in self.columns)
 
 
 class _Made:

@@ -54,6 +54,38 @@ class TestCulling(unittest.TestCase):
         self.assertEqual(culling.slope_range(0.1, 0.1, 1.0),
                          (-math.inf, math.inf))
 
+    def test_screen_boxes_are_slope_range_and_span(self):
+        # ScreenBins finds its boxes with slope_range and span written out:
+        # every box is the one they give, sphere by sphere, for spheres in
+        # front, beside and behind the eye, around it, far, tiny, of
+        # negative radius, and with both axes running either way.
+        rng = random.Random(11)
+        spheres = [(rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(-40, 60),
+                    rng.choice([1.0, -1.0]) * 10 ** rng.uniform(-4, 1.5)) for _ in range(3000)]
+        spheres += [(0.0, 0.0, -14.0, 1.0), (0.3, 0.2, -13.0, 2.0), (1e300, 0.0, 5.0, 1.0),
+                    (0.0, 0.0, 5.0, 0.0)]
+        for view in ((-10.0, 10.0, -7.5, 7.5, 64, 48), (10.0, -10.0, 7.5, -7.5, 50, 30)):
+            with self.subTest(view=view):
+                plan = render.ScenePlan(from_objects(*view, Point(0.0, 0.0, -14.0), [
+                    Sphere(Point(x, y, z), r, Color(1.0, 1.0, 1.0), Finish(0.2, 0.4, 0.5, 0.05))
+                    for x, y, z, r in spheres], Color(1.0, 1.0, 1.0), DEFAULT_LIGHT_AT))
+                columns = culling._Monotone(culling._slopes(plan.xs, 0.0, 14.0))
+                rows = culling._Monotone(culling._slopes(plan.ys, 0.0, 14.0))
+                expected = []
+                for index, (x, y, z, r) in enumerate(spheres[:-1]):  # (the last: radius 0)
+                    if not max(abs(x), abs(y), abs(z), abs(r)) <= culling.BOX_RANGE:
+                        expected.append((index, 0, view[4] - 1, 0, view[5] - 1))  # every pixel
+                        continue
+                    x_range = culling.slope_range(x, z + 14.0, r)
+                    y_range = culling.slope_range(y, z + 14.0, r)
+                    if x_range is None or y_range is None:
+                        continue
+                    (i0, i1), (j0, j1) = columns.span(*x_range), rows.span(*y_range)
+                    if i0 <= i1 and j0 <= j1:
+                        expected.append((index, i0, i1, j0, j1))
+                self.assertEqual(plan.bins.boxes, expected)
+                self.assertGreater(len(expected), 500)
+
     def test_light_cone(self):
         # From a light at the origin, a sphere at (0, 0, 10) of radius 5
         # spans asin(5/10) = 30 degrees: limit -cos(30 degrees) (widened by
