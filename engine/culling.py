@@ -32,6 +32,8 @@ for a direction (U, V); m is the unit vector from the light to a centre.
 import bisect
 import math
 from array import array
+from itertools import compress, repeat
+from operator import add, mul, sub, truediv
 
 # Widening of every angular bound, far beyond the rounding error of the
 # intersection test, so that culling never drops a sphere the test would hit.
@@ -423,9 +425,10 @@ class LightBuffer:
         if not spheres:
             self.axis = None
             return
-        sx = sum(s[0] for s in spheres) / len(spheres) - lx
-        sy = sum(s[1] for s in spheres) / len(spheres) - ly
-        sz = sum(s[2] for s in spheres) / len(spheres) - lz
+        columns = getattr(spheres, 'columns', None)  # (the same sums, read in C)
+        sx = sum(columns[0] if columns else (s[0] for s in spheres)) / len(spheres) - lx
+        sy = sum(columns[1] if columns else (s[1] for s in spheres)) / len(spheres) - ly
+        sz = sum(columns[2] if columns else (s[2] for s in spheres)) / len(spheres) - lz
         self.axis = _orthonormal_basis(sx, sy, sz)
         (e1x, e1y, e1z), (e2x, e2y, e2z), (ax, ay, az) = self.axis
         # Each box: its item, and its u and v ranges kept flat (4 floats).
@@ -466,10 +469,13 @@ class LightBuffer:
             else:
                 boxed.append(item)
                 ranges.extend((ul, uh, vl, vh))
-        self._grid(boxed, ranges)
         if lazy:
+            self._count = len(spheres)
+            self._lazy_grid(boxed, ranges)
             self.always = [named[index] for index in self.always]
             self.items, self.candidates = named, self._lazy_candidates
+        else:
+            self._grid(boxed, ranges)
 
     def coordinates(self, x, y, z):
         """Return the (u, v, w) components of a vector along the axes."""
@@ -517,6 +523,70 @@ class LightBuffer:
                     else:
                         cells[cell].append(item)
 
+    def _lazy_grid(self, boxed, ranges):
+        """_grid for a lazy buffer (boxed: the spheres' indices): the same
+        grid and the same cells, each box's cells found a column at a time
+        (the same operations, passes in C), kept as one sorted array of
+        keys, cell * the spheres' count + index, 8 bytes an entry; a cell's
+        items are made the first time a point asks for it (_cell)."""
+        self.origin, self.cell_size, self.side = (0.0, 0.0), 1.0, 0
+        self.cells, self._keys = [None], array('q')
+        if not boxed:
+            return
+        u_lows, u_highs, v_lows, v_highs = (ranges[k::4] for k in range(4))
+        u0, v0 = min(u_lows), min(v_lows)
+        extent = max(max(u_highs) - u0, max(v_highs) - v0)
+        if not (extent / _GRID_SIDE) < math.inf:  # more than floats hold
+            self.always.extend(boxed)
+            return
+        side = max(1, min(_GRID_SIDE, int(math.sqrt(len(boxed)) * 2)))
+        floor = math.floor
+
+        def cells_along(lows, highs, origin, size, side):
+            """Each box's first and last cell along an axis, as arrays (8
+            bytes an entry, where a list holds an int of 28 more)."""
+            first = list(map(floor, map(truediv, map(sub, lows, repeat(origin)),
+                                        repeat(size))))
+            first, last = array('q', first), list(map(min, repeat(side), map(
+                floor, map(truediv, map(sub, highs, repeat(origin)), repeat(size)))))
+            return first, array('q', last)
+        while True:  # (as _grid: see there)
+            size = (extent / side) or 1.0
+            i0s, i1s = cells_along(u_lows, u_highs, u0, size, side)
+            j0s, j1s = cells_along(v_lows, v_highs, v0, size, side)
+            areas = array('q', list(map(mul, map(sub, map(add, i1s, repeat(1)), i0s),
+                                        map(sub, map(add, j1s, repeat(1)), j0s))))
+            crowded = side * side // 4 + 4
+            if side > 1 and (sum(filter(crowded.__ge__, areas))
+                             > _CELLS_PER_SPHERE * len(boxed)):
+                side //= 2
+                continue
+            break
+        self.origin, self.cell_size, self.side = (u0, v0), size, side + 1
+        row, count = side + 1, self._count
+        # a box of one cell: its key at C speed; of more, a cell at a time
+        keys = list(compress(map(add, map(mul, map(add, map(mul, i0s, repeat(row)), j0s),
+                                          repeat(count)), boxed), map((1).__eq__, areas)))
+        for index, i0, i1, j0, j1, area in compress(zip(boxed, i0s, i1s, j0s, j1s, areas),
+                                                    map((1).__ne__, areas)):
+            if area > crowded:
+                self.always.append(index)
+                continue
+            for i in range(i0, i1 + 1):
+                for cell in range(i * row + j0, i * row + j1 + 1):
+                    keys.append(cell * count + index)
+        keys.sort()
+        self._keys = array('q', keys)
+        self.cells = [_UNSEEN] * (row * row)
+
+    def _cell(self, at):
+        """Return the items of cell at of a lazy buffer, in scene order."""
+        keys, count = self._keys, self._count
+        low = bisect.bisect_left(keys, at * count)
+        high = bisect.bisect_left(keys, (at + 1) * count, low)
+        items, start = self.items, at * count
+        return tuple([items[key - start] for key in keys[low:high]])
+
     @staticmethod
     def _areas(side, extent, ranges):
         """Yield the cells each box would take on a grid of side cells a
@@ -545,8 +615,8 @@ class LightBuffer:
         if 0.0 <= i < self.side and 0.0 <= j < self.side:
             at = int(i) * self.side + int(j)
             cell = self.cells[at]
-            if cell.__class__ is list:  # indices, not yet items
-                cell = self.cells[at] = tuple(map(self.items.__getitem__, cell))
+            if cell is _UNSEEN:
+                cell = self.cells[at] = self._cell(at)
             return cell or (), self.always
         if i == i and j == j:  # off the grid: in no sphere's box
             return (), self.always
@@ -569,6 +639,10 @@ class LightBuffer:
         if i == i and j == j:  # off the grid: in no sphere's box
             return (), self.always
         return None  # beyond what floats hold
+
+
+# A lazy light buffer's cell not yet asked for.
+_UNSEEN = object()
 
 
 def _orthonormal_basis(x, y, z):

@@ -86,6 +86,31 @@ class TestCulling(unittest.TestCase):
                 self.assertEqual(plan.bins.boxes, expected)
                 self.assertGreater(len(expected), 500)
 
+    def test_a_lazy_light_buffer_holds_the_same_cells(self):
+        # A lazy light buffer finds its boxes' cells a column at a time and
+        # keeps them as sorted keys: the grid and every cell are the eager
+        # buffer's, and so are the spheres every way tried: small spheres,
+        # fifty on one another, and a huge one (always tried).
+        rng = random.Random(12)
+        spheres = [(rng.uniform(-20, 20), rng.uniform(-15, 15), rng.uniform(0, 30),
+                    10 ** rng.uniform(-3, 0)) for _ in range(4000)]
+        spheres += [(0.0, 0.0, 10.0, 0.5)] * 50 + [(0.0, -10010.0, 10.0, 10000.0)]
+        light = (-100.0, 100.0, -100.0)
+        eager = culling.LightBuffer(light, spheres)
+        lazy = culling.LightBuffer(light, spheres, lazy=True)
+        self.assertEqual((lazy.origin, lazy.cell_size, lazy.side),
+                         (eager.origin, eager.cell_size, eager.side))
+        self.assertGreater(eager.side, 10)
+        self.assertEqual(lazy.always, eager.always)
+        self.assertIn(len(spheres) - 1, eager.always)
+        for cell in range(eager.side * eager.side):
+            self.assertEqual(list(lazy._cell(cell)), eager.cells[cell] or [])
+        for _ in range(500):
+            point = (rng.uniform(-20, 20), rng.uniform(-15, 15), rng.uniform(0, 30))
+            found = lazy.candidates(*point)
+            self.assertEqual([list(group) for group in found],
+                             [list(group) for group in eager.candidates(*point)])
+
     def test_light_cone(self):
         # From a light at the origin, a sphere at (0, 0, 10) of radius 5
         # spans asin(5/10) = 30 degrees: limit -cos(30 degrees) (widened by
