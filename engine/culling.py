@@ -35,6 +35,8 @@ from array import array
 from itertools import compress, repeat
 from operator import add, mul, sub, truediv
 
+from . import processes
+
 # Widening of every angular bound, far beyond the rounding error of the
 # intersection test, so that culling never drops a sphere the test would hit.
 MARGIN = 1e-9
@@ -168,14 +170,15 @@ class ScreenBins:
     negative, as the intersection test computes it, for every ray."""
 
     def __init__(self, eye, xs, ys, spheres, items=None, cull=True,
-                 everywhere=None, plane_z=0.0):
+                 everywhere=None, plane_z=0.0, jobs=1):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
         (sequences, computed on demand if need be) on the plane z = plane_z
         and spheres, a list of (x, y, z, radius) tuples; the pixels list
         items[index] for each sphere (by default its index), looked up the
         first time a row its box reaches is asked for (items may make it
         then). cull=False puts every sphere in every pixel, and so does
-        everywhere[index] True for one sphere."""
+        everywhere[index] True for one sphere. The boxes of a large scene
+        are found by jobs processes (_shared_out)."""
         self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
@@ -193,7 +196,16 @@ class ScreenBins:
             side = 1.0 if depth > 0.0 else -1.0
             columns = _Monotone(_slopes(xs, ex, abs(depth)))
             rows = _Monotone(_slopes(ys, ey, abs(depth)))
-            boxes = _boxes(spheres, eye, side, columns, rows, everywhere, whole)
+            if jobs > 1 and len(spheres) >= _SHARED_OUT_LEAST:
+                boxes = []
+                for data in _shared_out(len(spheres), lambda start, stop: _packed(array('q', [
+                        number for box in _boxes(_part(spheres, start, stop), eye, side,
+                                                 columns, rows, everywhere, whole, start)
+                        for number in box])), jobs):
+                    flat = _unpacked(data, 'q')[0]
+                    boxes += [tuple(flat[at:at + 5]) for at in range(0, len(flat), 5)]
+            else:
+                boxes = _boxes(spheres, eye, side, columns, rows, everywhere, whole)
         # In the order of their first rows, for the sweep.
         boxes.sort(key=lambda box: box[3])
         self._by_first_row = boxes
@@ -314,12 +326,13 @@ class _Negated:
         return -self.values[index]
 
 
-def _boxes(spheres, eye, side, columns, rows, everywhere, whole):
+def _boxes(spheres, eye, side, columns, rows, everywhere, whole, start=0):
     """Return the screen boxes (index, i0, i1, j0, j1) of spheres that a
     primary ray may meet: the columns.span of slope_range(x - ex, (z - ez)
     * side, radius) and the rows.span of slope_range(y - ey, ...), whole
     for a sphere of everywhere (a list of bools, or None). (An overflowing
-    difference makes slope_range give every slope.)
+    difference makes slope_range give every slope.) The first sphere has
+    index start.
 
     slope_range's branch for a circle wholly in front, with its widening,
     and span are written out here (the same operations in the same order,
@@ -335,7 +348,7 @@ def _boxes(spheres, eye, side, columns, rows, everywhere, whole):
     columns_down, rows_down = columns.descending, rows.descending
     boxes = []
     append = boxes.append
-    for index, (x, y, z, radius) in enumerate(spheres):
+    for index, (x, y, z, radius) in enumerate(spheres, start):
         if everywhere is not None and everywhere[index]:
             append((index,) + whole)
             continue
@@ -382,6 +395,50 @@ def _boxes(spheres, eye, side, columns, rows, everywhere, whole):
     return boxes
 
 
+# A scene of this many spheres or more has its screen boxes and light
+# extents found by as many processes as it renders with.
+_SHARED_OUT_LEAST = 1 << 16
+
+
+def _shared_out(count, work, jobs):
+    """Return work(start, stop) (bytes) for slices of range(count), in
+    order, one slice a process (processes.in_order: a worker that fails
+    leaves its slice to this process)."""
+    step = -(-count // jobs)
+    slices = [(start, min(count, start + step)) for start in range(0, count, step)]
+    return list(processes.in_order(slices, lambda piece: work(*piece), jobs))
+
+
+def _part(spheres, start, stop):
+    """Return the spheres start..stop-1 of a sequence of (x, y, z, radius)
+    tuples (or of one with columns), as an iterable of them."""
+    columns = getattr(spheres, 'columns', None)
+    if columns is not None:
+        return zip(*(column[start:stop] for column in columns))
+    return spheres[start:stop]
+
+
+def _packed(*arrays):
+    """Return arrays (array.array, or lists of ints) as one bytes: their
+    lengths, then their bytes."""
+    arrays = [part if isinstance(part, array) else array('q', part) for part in arrays]
+    return array('q', [len(part) for part in arrays]).tobytes() + b''.join(
+        part.tobytes() for part in arrays)
+
+
+def _unpacked(data, *kinds):
+    """Return the arrays of _packed data, of these type codes."""
+    lengths = array('q')
+    lengths.frombytes(data[:8 * len(kinds)])
+    found, at = [], 8 * len(kinds)
+    for kind, length in zip(kinds, lengths):
+        part = array(kind)
+        part.frombytes(data[at:at + length * part.itemsize])
+        found.append(part)
+        at += length * part.itemsize
+    return found
+
+
 class _Monotone:
     """A sequence of values sorted up or down, searched for the indices
     whose values lie in a range."""
@@ -410,11 +467,12 @@ class LightBuffer:
     light, on a grid over the plane one unit along the axis from the light
     to the scene."""
 
-    def __init__(self, light, spheres, items=None, lazy=False):
+    def __init__(self, light, spheres, items=None, lazy=False, jobs=1):
         """Build the buffer for light (x, y, z) and spheres, a sequence of
         (x, y, z, radius) tuples; it names items[index] for each sphere (by
         default its index): where lazy, only the first time a point asks
-        for a cell that holds it (items may make it then)."""
+        for a cell that holds it (items may make it then), the extents of
+        a large scene then found by jobs processes (_shared_out)."""
         self.light = light
         items = list(range(len(spheres))) if items is None else items
         named = items
@@ -430,18 +488,44 @@ class LightBuffer:
         sy = sum(columns[1] if columns else (s[1] for s in spheres)) / len(spheres) - ly
         sz = sum(columns[2] if columns else (s[2] for s in spheres)) / len(spheres) - lz
         self.axis = _orthonormal_basis(sx, sy, sz)
+        if lazy and jobs > 1 and len(spheres) >= _SHARED_OUT_LEAST:
+            boxed, ranges, always = array('q'), array('d'), array('q')
+            for data in _shared_out(len(spheres), lambda start, stop: _packed(*self._extents(
+                    range(start, stop), _part(spheres, start, stop))), jobs):
+                found, box_ranges, out = _unpacked(data, 'q', 'd', 'q')
+                boxed += found
+                ranges += box_ranges
+                always += out
+            self.always = list(always)
+        else:
+            boxed, ranges, self.always = self._extents(items, spheres)
+        if lazy:
+            self._count = len(spheres)
+            self._lazy_grid(boxed, ranges)
+            self.always = [named[index] for index in self.always]
+            self.items, self.candidates = named, self._lazy_candidates
+        else:
+            self._grid(boxed, ranges)
+
+    def _extents(self, items, spheres):
+        """Return (boxed, ranges, always) for spheres, named items: the
+        items of the spheres with a box, their u and v ranges (slope_range
+        of the centre's u and v against w) four floats each, and the items
+        of those that may block any way; a sphere wholly behind the light
+        is in neither."""
         (e1x, e1y, e1z), (e2x, e2y, e2z), (ax, ay, az) = self.axis
+        lx, ly, lz = self.light
         # Each box: its item, and its u and v ranges kept flat (4 floats).
         # (slope_range's branch for a circle wholly in front, with its
         # widening, is written out: see _boxes.)
-        boxed, ranges = [], array('d')
+        boxed, ranges, always = [], array('d'), []
         margin, root, infinity, finite = MARGIN, math.sqrt, math.inf, math.isfinite
         for item, (x, y, z, radius) in zip(items, spheres):
             x, y, z = x - lx, y - ly, z - lz
             w = x * ax + y * ay + z * az
             u, v = x * e1x + y * e1y + z * e1z, x * e2x + y * e2y + z * e2z
             if not finite(u + v + w):
-                self.always.append(item)  # beyond what floats hold
+                always.append(item)  # beyond what floats hold
                 continue
             r = abs(radius)
             if w > r * 2.0:
@@ -465,17 +549,11 @@ class LightBuffer:
                     continue  # wholly behind the light: it blocks nothing ahead
                 (ul, uh), (vl, vh) = u_range, v_range
             if ul == -infinity or uh == infinity or vl == -infinity or vh == infinity:
-                self.always.append(item)
+                always.append(item)
             else:
                 boxed.append(item)
                 ranges.extend((ul, uh, vl, vh))
-        if lazy:
-            self._count = len(spheres)
-            self._lazy_grid(boxed, ranges)
-            self.always = [named[index] for index in self.always]
-            self.items, self.candidates = named, self._lazy_candidates
-        else:
-            self._grid(boxed, ranges)
+        return boxed, ranges, always
 
     def coordinates(self, x, y, z):
         """Return the (u, v, w) components of a vector along the axes."""
@@ -533,7 +611,8 @@ class LightBuffer:
         self.cells, self._keys = [None], array('q')
         if not boxed:
             return
-        u_lows, u_highs, v_lows, v_highs = (ranges[k::4] for k in range(4))
+        # (strided views of ranges, not copies)
+        u_lows, u_highs, v_lows, v_highs = (memoryview(ranges)[k::4] for k in range(4))
         u0, v0 = min(u_lows), min(v_lows)
         extent = max(max(u_highs) - u0, max(v_highs) - v0)
         if not (extent / _GRID_SIDE) < math.inf:  # more than floats hold
@@ -545,10 +624,11 @@ class LightBuffer:
         def cells_along(lows, highs, origin, size, side):
             """Each box's first and last cell along an axis, as arrays (8
             bytes an entry, where a list holds an int of 28 more)."""
-            first = list(map(floor, map(truediv, map(sub, lows, repeat(origin)),
-                                        repeat(size))))
-            first, last = array('q', first), list(map(min, repeat(side), map(
-                floor, map(truediv, map(sub, highs, repeat(origin)), repeat(size)))))
+            first = array('q', list(map(floor, map(truediv, map(sub, lows, repeat(origin)),
+                                                   repeat(size)))))
+            last = list(map(floor, map(truediv, map(sub, highs, repeat(origin)), repeat(size))))
+            if max(last) > side:  # (min(side, ...) of each, where one needs it)
+                last = [min(side, cell) for cell in last]
             return first, array('q', last)
         while True:  # (as _grid: see there)
             size = (extent / side) or 1.0
@@ -563,10 +643,13 @@ class LightBuffer:
                 continue
             break
         self.origin, self.cell_size, self.side = (u0, v0), size, side + 1
-        row, count = side + 1, self._count
-        # a box of one cell: its key at C speed; of more, a cell at a time
-        keys = list(compress(map(add, map(mul, map(add, map(mul, i0s, repeat(row)), j0s),
-                                          repeat(count)), boxed), map((1).__eq__, areas)))
+        row, count = side + 1, float(self._count)
+        # The keys as floats (exact: under 2**53), which sort fastest. A box
+        # of one cell has its key made at C speed; a larger one, a cell at a
+        # time; a crowded one is always tried.
+        keys = list(compress(map(add, map(mul, map(float, map(add, map(mul, i0s, repeat(row)),
+                                                          j0s)), repeat(count)), boxed),
+                             map((1).__eq__, areas)))
         for index, i0, i1, j0, j1, area in compress(zip(boxed, i0s, i1s, j0s, j1s, areas),
                                                     map((1).__ne__, areas)):
             if area > crowded:
@@ -576,16 +659,17 @@ class LightBuffer:
                 for cell in range(i * row + j0, i * row + j1 + 1):
                     keys.append(cell * count + index)
         keys.sort()
-        self._keys = array('q', keys)
+        self._keys = array('d', keys)
         self.cells = [_UNSEEN] * (row * row)
 
     def _cell(self, at):
         """Return the items of cell at of a lazy buffer, in scene order."""
-        keys, count = self._keys, self._count
-        low = bisect.bisect_left(keys, at * count)
-        high = bisect.bisect_left(keys, (at + 1) * count, low)
-        items, start = self.items, at * count
-        return tuple([items[key - start] for key in keys[low:high]])
+        keys, count = self._keys, float(self._count)
+        start = at * count
+        low = bisect.bisect_left(keys, start)
+        high = bisect.bisect_left(keys, start + count, low)
+        items = self.items
+        return tuple([items[int(key - start)] for key in keys[low:high]])
 
     @staticmethod
     def _areas(side, extent, ranges):
@@ -643,6 +727,7 @@ class LightBuffer:
 
 # A lazy light buffer's cell not yet asked for.
 _UNSEEN = object()
+
 
 
 def _orthonormal_basis(x, y, z):

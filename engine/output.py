@@ -240,7 +240,7 @@ def render_image(scene, output, jobs, quiet, warn):
     # The plan's objects and the render's make no reference cycles: the
     # collector would only walk them (2% of bunny_large.in).
     with processes.collector_paused():
-        plan = render.ScenePlan(scene)
+        plan = render.ScenePlan(scene, jobs=jobs)  # (a large scene's culling: by jobs too)
         plan.warn = warn  # for a channel no precision settles (render.unsettled)
         progress = Progress(sys.stderr, plan.height, not quiet)
         try:

@@ -129,14 +129,15 @@ class ScenePlan:
     Primary and a Shadow tuple, the culling structures, and the exact scene
     (exactly.ExactScene) that the pixels the floats cannot settle are made
     from. With cull=False every ray tries every sphere in full (to check
-    the culling).
+    the culling). A large scene's screen boxes and light buffer are found
+    by jobs processes (None: one a core).
 
     A sphere whose error bounds are too wide to settle its decisions often
     (decide.sphere_bounds: numbers beyond plain ones, the eye or the light
     near its surface, a far sphere of a small radius) is stiff: every pixel
     whose ray may meet it is made exactly."""
 
-    def __init__(self, scene, cull=True):
+    def __init__(self, scene, cull=True, jobs=1):
         min_x, max_x, min_y, max_y, width, height = scene.view
         plane_z = scene.plane_z
         with processes.collector_paused():  # many objects, no cycles
@@ -158,7 +159,8 @@ class ScenePlan:
                 tuple(scene.ambient) + self.light_color)
             if (light_plain and isinstance(scene.spheres, SphereArray)
                     and scene.exact is None and len(scene.spheres) > _EAGER_MOST):
-                self._compile_lazy(scene, culls, light_plain)
+                self._compile_lazy(scene, culls, light_plain,
+                                   processes.available_cores() if jobs is None else jobs)
             else:
                 self._compile(scene, culls, light_plain)
             # The shadow test's early out is proven for plain spheres.
@@ -231,7 +233,7 @@ class ScenePlan:
         self.light_buffer = (LightBuffer(self.light, boxes, self.shadow)
                              if buffered else None)
 
-    def _compile_lazy(self, scene, culls, light_plain):
+    def _compile_lazy(self, scene, culls, light_plain, jobs):
         """_compile for a large scene (a SphereArray of more than
         _EAGER_MOST spheres, lit from plain numbers): the screen bins and
         the light buffer, made here; a sphere's Primary, its colouring and
@@ -247,8 +249,9 @@ class ScenePlan:
         gaps = self._gaps(scene)
         numbers = scene.spheres.numbers
         # The scene a column at a time (passes in C), a sphere at a time
-        # only where a column holds something unusual.
-        columns = [numbers[k::FIELDS] for k in range(4)]
+        # only where a column holds something unusual. (The columns are
+        # strided views of the scene's array, not copies.)
+        columns = [memoryview(numbers)[k::FIELDS] for k in range(4)]
         xs, ys, zs, radii = columns
         kept = range(len(radii))
         if not min(map(abs, radii), default=1.0) > 1e-150:  # a square may not be > 0
@@ -271,7 +274,8 @@ class ScenePlan:
             for radius, size in zip(radii, sizes):
                 if size > blockers.get(radius, -1.0):
                     blockers[radius] = size
-        if not all(within_colour_range(numbers[k::FIELDS]) for k in range(4, 10)):
+        del sizes
+        if not all(within_colour_range(memoryview(numbers)[k::FIELDS]) for k in range(4, 10)):
             self.colour_careful = True
         boxes = _Boxes(xs, ys, zs, radii)
         self.indices = kept
@@ -279,7 +283,8 @@ class ScenePlan:
             [None] * len(kept), {}, {}, {})
         self.primary = _Made(self._primary_of, len(kept))
         self.bins = ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
-                               everywhere, self.plane_z)
+                               everywhere, self.plane_z, jobs)
+        del everywhere
         # The groups, over the spheres with a screen box.
         groups = {}
         for position in self.bins.boxed():
@@ -313,7 +318,7 @@ class ScenePlan:
         self._coned, self._blockers = light_plain, blockers
         self._shadows = [None] * len(kept)
         self.shadow = _Made(self._shadow_of, len(kept))
-        self.light_buffer = LightBuffer(self.light, boxes, self.shadow, lazy=True)
+        self.light_buffer = LightBuffer(self.light, boxes, self.shadow, lazy=True, jobs=jobs)
 
     def _shadow_of(self, position):
         """Return the Shadow tuple of the sphere at position among the kept

@@ -269,9 +269,9 @@ class TestRender(unittest.TestCase):
 
     def test_a_lazy_plan_gives_the_same_bytes(self):
         # A scene of more than _EAGER_MOST spheres makes a sphere's Primary
-        # only when a row first asks for it, by each process for itself:
-        # the bytes of an eager plan, of one process and of two, and of
-        # brute force (every ray trying every sphere). The scene (made here
+        # only when a row first asks for it, and its Shadow when a cell
+        # first holds it, by each process for itself: the bytes of an eager
+        # plan, of one process and of two, and of brute force (every ray trying every sphere). The scene (made here
         # with the bound lowered to 64) is samples/large_scene.py's, with
         # exact twins of some spheres (a tie the first in the file wins,
         # through the lazy plan's index_of) and a sphere inside another.
@@ -296,6 +296,14 @@ class TestRender(unittest.TestCase):
             self.assertGreater(made, 0)
             self.assertEqual(render.image_text(plan(), 2), eager)
             self.assertEqual(render.image_text(plan(cull=False), 1), eager)
+            # Its screen boxes and light extents found by two processes
+            # (the bound for that lowered too): the same boxes and cells.
+            with unittest.mock.patch.object(culling, '_SHARED_OUT_LEAST', 100):
+                shared = plan(jobs=2)
+            self.assertEqual(shared.bins.boxes, lazy.bins.boxes)
+            self.assertEqual(shared.light_buffer._keys, lazy.light_buffer._keys)
+            self.assertEqual(shared.light_buffer.always, lazy.light_buffer.always)
+            self.assertEqual(render.image_text(shared, 2), eager)
         self.assertGreater(one_place.call_count, 0)
 
     def test_fast_path_same_bytes_for_any_number_of_processes(self):
