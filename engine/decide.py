@@ -411,29 +411,32 @@ def pixel_channel_error(plan, bounds, discriminant, light_distance, view_distanc
 
 
 def blocker_bounds(plan, radius, size):
-    """Return (away, band, graze, c_error, b_error, f_error, direction) of
-    a sphere of this radius, of centre coordinates up to size in
+    """Return (away, band, graze, c_error, b_error, rounding) of a
+    sphere of this radius, of centre coordinates up to size in
     magnitude, as the blocker of shadow rays from the p_e of ordinary
     spheres (plan.own_p_e, plan.own_direction: their largest errors;
     plan.extent: the size of the scene): a shadow ray with f = p_e -
     centre leaves it from outside, missing it, when f.f > away and b > 0;
     its discriminant is settled outside (-band, band), and errs by at most
     graze / sqrt(discriminant) in its root; c's sign is settled beyond
-    c_error, b's beyond b_error, for the farthest f of the scene (f within
-    f_error a component, L_dir within direction: blocker_bounds_at gives
-    the bounds for a given f). A sphere beyond the numbers floats hold
-    safely gets band nan (never settled)."""
+    c_error, b's beyond b_error, for the farthest f of the scene and the
+    largest errors of p_e and L_dir. A shadow ray's f errs by at most its
+    p_e's error plus rounding a component: blocker_bounds_at gives the
+    bounds for a given f and the errors of the sphere its p_e lies on. A
+    sphere beyond the numbers floats hold safely gets band nan (never
+    settled)."""
     r = abs(radius)
     u = UNIT
     reach = plan.extent + 1.8 * size        # |f| at most
-    f_error = plan.own_p_e + 2 * u * (plan.extent + size)
+    rounding = 2 * u * (plan.extent + size)
+    f_error = plan.own_p_e + rounding
     spread = 2 * r * (plan.own_direction + 4 * u) + f_error
     kappa = 2 * f_error + spread * spread / max(r, 1e-300)
     away = (r + kappa) * (r + kappa) * (1 + 8 * u)
     if not (1e-100 < r < 1e100 and size < 1e100 and math.isfinite(reach)):
-        return (away if math.isfinite(away) else math.inf), math.nan, 0.0, 0.0, 0.0, 0.0, 0.0
+        return (away if math.isfinite(away) else math.inf), math.nan, 0.0, 0.0, 0.0, 0.0
     band, c_error, b_error = _blocker_errors(reach, r * r, f_error, plan.own_direction)
-    return away, band, 0.5 * band, c_error, b_error, f_error, plan.own_direction
+    return away, band, 0.5 * band, c_error, b_error, rounding
 
 
 def _blocker_errors(reach, radius_squared, f_error, direction):
@@ -448,11 +451,13 @@ def _blocker_errors(reach, radius_squared, f_error, direction):
     return band, c_error, b_error
 
 
-def blocker_bounds_at(f_squared, radius_squared, f_error, direction):
+def blocker_bounds_at(f_squared, radius_squared, rounding, hit):
     """Return (band, c_error, b_error) of a shadow ray whose f.f came out
-    as f_squared: blocker_bounds' with |f| bounded by this f's own length
-    (its float, grown by its rounding and f's error), not the scene's
-    farthest."""
+    as f_squared, from the p_e of a sphere of SphereBounds hit:
+    blocker_bounds' (rounding its f's rounding) with |f| bounded by this
+    f's own length (its float, grown by its rounding and f's error) and
+    the errors of this sphere's p_e and L_dir, not the scene's largest."""
+    f_error, direction = hit.p_e + rounding, hit.direction
     reach = 1.01 * math.sqrt(f_squared) + 2 * f_error
     return _blocker_errors(reach, radius_squared * 1.01, f_error, direction)
 

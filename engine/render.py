@@ -83,7 +83,7 @@ _ERROR_AT = len(Shading._fields) - 1
 # For each shadow ray's test of a sphere: the centre, radius**2, the least
 # f.f for the test's early out, the sphere's culling.light_cone, and the
 # bounds that settle the rest (decide.blocker_bounds' band, graze, c_error,
-# b_error, f_error and direction, as a tuple).
+# b_error and f's rounding, as a tuple).
 Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away mx my mz limit_cone '
                     'reach settle')
 
@@ -833,15 +833,19 @@ def _cast(plan, rows, encoding, row_start, first, dxs):
                             qx, qy, qz = fx - ux * k, fy - uy * k, fz - uz * k
                             discriminant = radius_squared - (qx * qx + qy * qy
                                                              + qz * qz)
-                            band, graze, c_error, b_error, f_error, direction = settle
+                            band, graze, c_error, b_error, rounding = settle
                             if discriminant < -band:
                                 continue  # certainly missed
                             shadow_c = f_squared - radius_squared
                             if not (discriminant > band + band and abs(shadow_c) > c_error):
                                 # The bounds hold for the scene's farthest
-                                # p_e; this one's f is known.
+                                # p_e and its largest errors; this one's f
+                                # and its sphere's errors are known.
                                 band, c_error, b_error = blocker_bounds_at(
-                                    f_squared, radius_squared, f_error, direction)
+                                    f_squared, radius_squared, rounding,
+                                    plan.bounds_of[id(hit)])
+                                if discriminant < -band:
+                                    continue  # certainly missed
                                 if (not discriminant > band + band
                                         or not abs(shadow_c) > c_error):
                                     raise Careful  # grazed, or p_e about on its surface
