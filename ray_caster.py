@@ -63,7 +63,7 @@ def run(argv):
         return compare.compare_images(*settings.compare, settings.output, VOICE)
     try:
         output.refuse_overwriting(settings.output, [settings.filename])
-        spheres = read_scene(settings.filename)
+        spheres = read_scene(settings.filename, settings.jobs)
         if spheres is None:
             return EXIT_ERROR
         texts = scene.reachable(settings.texts, VOICE.warn)
@@ -85,12 +85,14 @@ def run(argv):
     return EXIT_OK
 
 
-def read_scene(filename):
-    """Return the spheres of the scene file filename, warning about each
-    malformed line and about a scene with none; None, after saying why,
-    when it cannot be read or would not fit in memory."""
+def read_scene(filename, jobs=1):
+    """Return the spheres of the scene file filename (a large one read by
+    jobs processes, None: one a core), warning about each malformed line
+    and about a scene with none; None, after saying why, when it cannot be
+    read or would not fit in memory."""
     try:
-        spheres = scene.load_scene(filename, VOICE.plain)
+        spheres = scene.load_scene(filename, VOICE.plain,
+                                   processes.available_cores() if jobs is None else jobs)
     except processes.NoRoom as error:
         VOICE.warn(shown(filename), str(error))
         return None

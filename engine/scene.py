@@ -26,7 +26,10 @@ Key: numbers are a sphere's eleven floats in a scene line's order; words
 their decimal text.
 """
 
+import io
+import marshal
 import math
+import os
 import sys
 from array import array
 from collections import namedtuple
@@ -70,13 +73,86 @@ MODERATE_LENGTH = 80
 
 # ---------------------------------------------------------------- reading
 
-def load_scene(filename, warn):
+def load_scene(filename, warn, jobs=1):
     """Return the spheres in the file filename as a SphereArray, calling
     warn with a message for each line that is not a sphere; raise OSError
     (or ValueError, for a name with a NUL) when it cannot be read, and
-    processes.NoRoom when its plan would not fit in memory."""
+    processes.NoRoom when its plan would not fit in memory. A large file
+    is read by jobs processes (_shared_runs): the same spheres, messages
+    and all."""
     with open(filename, 'rb') as scene, processes.collector_paused():
+        ranges = _ranges(scene, jobs) if jobs > 1 else None
+        if ranges:
+            return read_runs(_shared_runs(filename, ranges, jobs), warn)
         return read_runs(scene_runs(scene), warn)
+
+
+# A scene file of this many bytes or more is read by as many processes as
+# the program renders with, each a range of its lines.
+_SHARED_READ_LEAST = 1 << 22
+
+
+def _ranges(stream, jobs):
+    """Return the byte ranges (start, end) of a binary stream (a file
+    from its start) that jobs processes read, each from the start of a
+    line (just after a line feed) to the next one's; None where the file
+    is too small to share out, or a part holds no line feed."""
+    size = os.fstat(stream.fileno()).st_size
+    if size < _SHARED_READ_LEAST:
+        return None
+    starts = [0]
+    for part in range(1, jobs):
+        stream.seek(part * size // jobs)
+        ahead = stream.read(MAX_LINE + 2)
+        feed = ahead.find(b'\n')
+        if feed == -1:
+            stream.seek(0)
+            return None
+        starts.append(part * size // jobs + feed + 1)
+    stream.seek(0)  # (read from its start, either way)
+    ends = starts[1:] + [size]
+    if any(end <= start for start, end in zip(starts, ends)):
+        return None
+    return list(zip(starts, ends))
+
+
+class _Plain:
+    """A run of count plain lines, read already: their numbers
+    (plain_numbers)."""
+
+    __slots__ = ('count', 'numbers')
+
+    def __init__(self, count, numbers):
+        self.count, self.numbers = count, numbers
+
+    def __len__(self):
+        return self.count
+
+
+def _shared_runs(filename, ranges, jobs):
+    """Yield the runs of lines of a file, as scene_runs would, each range
+    of its bytes read by a process of its own (processes.in_order), which
+    sends back each plain run's numbers as the bytes of their doubles
+    (_Plain) and any other run's lines; a line feed starts every range but
+    the first, so that each line lies in one range, and only the first
+    drops a byte-order mark."""
+    def read_range(bounds):
+        start, end = bounds
+        with open(filename, 'rb') as stream:
+            stream.seek(start)
+            data = stream.read(end - start)
+        found = []
+        for run in scene_runs(io.BytesIO(data), mark=start == 0):
+            numbers = plain_numbers(run)
+            found.append(run if numbers is None else (len(run), numbers.tobytes()))
+        return marshal.dumps(found)
+    for data in processes.in_order(ranges, read_range, jobs):
+        for run in marshal.loads(data):
+            if isinstance(run, tuple):
+                numbers = array('d')
+                numbers.frombytes(run[1])
+                run = _Plain(run[0], numbers)
+            yield run
 
 
 def read_spheres(lines, warn):
@@ -113,7 +189,7 @@ def _read_run(spheres, run, read, warn, said):
     whether a word beyond reach has been said. A plain run (plain_numbers) is read whole, by a
     few passes in C; any other is read in halves, so that only the lines
     near one that is not plain are read one at a time."""
-    numbers = plain_numbers(run)
+    numbers = run.numbers if isinstance(run, _Plain) else plain_numbers(run)
     if numbers is not None:
         before = len(spheres)
         spheres.extend_moderate(numbers)
@@ -358,14 +434,15 @@ def scene_lines(stream):
             yield None if line is None else line.decode('latin-1')
 
 
-def scene_runs(stream):
+def scene_runs(stream, mark=True):
     """Yield the lines of a binary stream in runs, each a list of lines as
     bytes, with None in place of a line longer than MAX_LINE bytes (which
     is read past, not kept).
 
     A line ends at \\n, \\r\\n or a lone \\r (as old Mac editors wrote), and
-    a UTF-8 byte-order mark at the start is dropped."""
-    pending = _start_of(stream)
+    a UTF-8 byte-order mark at the start is dropped (where mark: at the
+    start of a file)."""
+    pending = _start_of(stream) if mark else b''
     skipping = False  # past a line too long to keep, up to its end
     while True:
         block = stream.read(_READ_BLOCK)

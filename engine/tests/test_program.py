@@ -119,6 +119,18 @@ class TestRayCaster(unittest.TestCase):
                 self.assertEqual(read.numbers, expected.numbers)
                 self.assertEqual(read.texts, expected.texts)
                 self.assertEqual(read.moderate, expected.moderate)
+                # Read by two and by three processes, each a range of the
+                # lines (the size from which a file is shared out lowered
+                # to none): the same spheres and messages.
+                for jobs in (2, 3):
+                    shared = []
+                    with unittest.mock.patch('engine.scene._SHARED_READ_LEAST', 0), \
+                            unittest.mock.patch('engine.scene._READ_BLOCK', block):
+                        read = load_scene('scene.in', shared.append, jobs)
+                    self.assertEqual(shared, line_by_line)
+                    self.assertEqual(read.numbers, expected.numbers)
+                    self.assertEqual(read.texts, expected.texts)
+                    self.assertEqual(read.moderate, expected.moderate)
 
     def test_line_endings_do_not_matter(self):
         expected = load_scene(sample('sphere.in'), self.fail)
