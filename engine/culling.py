@@ -401,12 +401,16 @@ _SHARED_OUT_LEAST = 1 << 16
 
 
 def _shared_out(count, work, jobs):
-    """Return work(start, stop) (bytes) for slices of range(count), in
+    """Yield work(start, stop) (bytes) for slices of range(count), in
     order, one slice a process (processes.in_order: a worker that fails
     leaves its slice to this process)."""
     step = -(-count // jobs)
     slices = [(start, min(count, start + step)) for start in range(0, count, step)]
-    return list(processes.in_order(slices, lambda piece: work(*piece), jobs))
+    blocks = processes.in_order(slices, lambda piece: work(*piece), jobs)
+    try:
+        yield from blocks
+    finally:
+        blocks.close()
 
 
 def _part(spheres, start, stop):
@@ -493,9 +497,11 @@ class LightBuffer:
             for data in _shared_out(len(spheres), lambda start, stop: _packed(*self._extents(
                     range(start, stop), _part(spheres, start, stop))), jobs):
                 found, box_ranges, out = _unpacked(data, 'q', 'd', 'q')
+                del data
                 boxed += found
                 ranges += box_ranges
                 always += out
+                del found, box_ranges, out
             self.always = list(always)
         else:
             boxed, ranges, self.always = self._extents(items, spheres)

@@ -81,7 +81,8 @@ def load_scene(filename, warn, jobs=1):
     is read by jobs processes (_shared_runs): the same spheres, messages
     and all."""
     with open(filename, 'rb') as scene, processes.collector_paused():
-        ranges = _ranges(scene, jobs) if jobs > 1 else None
+        # (four ranges a process: each sends back less at once)
+        ranges = _ranges(scene, 4 * jobs) if jobs > 1 else None
         if ranges:
             return read_runs(_shared_runs(filename, ranges, jobs), warn)
         return read_runs(scene_runs(scene), warn)
@@ -92,23 +93,23 @@ def load_scene(filename, warn, jobs=1):
 _SHARED_READ_LEAST = 1 << 22
 
 
-def _ranges(stream, jobs):
-    """Return the byte ranges (start, end) of a binary stream (a file
-    from its start) that jobs processes read, each from the start of a
-    line (just after a line feed) to the next one's; None where the file
-    is too small to share out, or a part holds no line feed."""
+def _ranges(stream, parts):
+    """Return parts byte ranges (start, end) of a binary stream (a file
+    from its start), each from the start of a line (just after a line
+    feed) to the next one's; None where the file is too small to share
+    out, or a part holds no line feed."""
     size = os.fstat(stream.fileno()).st_size
     if size < _SHARED_READ_LEAST:
         return None
     starts = [0]
-    for part in range(1, jobs):
-        stream.seek(part * size // jobs)
+    for part in range(1, parts):
+        stream.seek(part * size // parts)
         ahead = stream.read(MAX_LINE + 2)
         feed = ahead.find(b'\n')
         if feed == -1:
             stream.seek(0)
             return None
-        starts.append(part * size // jobs + feed + 1)
+        starts.append(part * size // parts + feed + 1)
     stream.seek(0)  # (read from its start, either way)
     ends = starts[1:] + [size]
     if any(end <= start for start, end in zip(starts, ends)):
