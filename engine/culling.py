@@ -237,8 +237,10 @@ class ScreenBins:
         added = False
         while self._next < len(by_first_row) and by_first_row[self._next][3] < stop:
             index, i0, i1, j0, j1 = by_first_row[self._next]
-            active.append((index, items[index], i0, i1, j0, j1))
             self._next += 1
+            if j1 < start:
+                continue  # wholly above the rows asked for (another process's)
+            active.append((index, items[index], i0, i1, j0, j1))
             added = True
         kept = [box for box in active if box[5] >= start]
         if added or len(kept) != len(active):
