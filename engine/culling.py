@@ -658,14 +658,19 @@ class LightBuffer:
         keys = list(compress(map(add, map(mul, map(float, map(add, map(mul, i0s, repeat(row)),
                                                           j0s)), repeat(count)), boxed),
                              map((1).__eq__, areas)))
+        append = keys.append
         for index, i0, i1, j0, j1, area in compress(zip(boxed, i0s, i1s, j0s, j1s, areas),
                                                     map((1).__ne__, areas)):
+            if area == 2:  # (the most common after one: its two corners)
+                append((i0 * row + j0) * count + index)
+                append((i1 * row + j1) * count + index)
+                continue
             if area > crowded:
                 self.always.append(index)
                 continue
             for i in range(i0, i1 + 1):
                 for cell in range(i * row + j0, i * row + j1 + 1):
-                    keys.append(cell * count + index)
+                    append(cell * count + index)
         keys.sort()
         self._keys = array('d', keys)
         self.cells = [_UNSEEN] * (row * row)
