@@ -27,8 +27,9 @@ in slots (image.Encoding: a value times 255 SLOTS, plus half a slot).
 
 from array import array
 from collections import namedtuple
-from itertools import compress
-from math import copysign, inf, isfinite, sqrt
+from itertools import compress, repeat
+from math import copysign, hypot, inf, isfinite, sqrt
+from operator import add, mul, sub
 
 from cast import SURFACE_OFFSET, cast_ray, channel_integer
 from collisions import nearest_root
@@ -112,6 +113,14 @@ def is_plain(*numbers):
     PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""
     return all(number == 0.0 or 1 / PLAIN_RANGE <= abs(number) <= PLAIN_RANGE
                for number in numbers)
+
+
+def _plain_column(column):
+    """Return True when every number of column is plain (is_plain):
+    passes in C."""
+    sizes = list(map(abs, column))
+    return (isfinite(sum(sizes)) and max(sizes, default=0.0) <= PLAIN_RANGE
+            and min(filter(None, sizes), default=1.0) >= 1 / PLAIN_RANGE)
 
 
 def _plain(x, y, z, radius):
@@ -247,7 +256,7 @@ class ScenePlan:
         group's bounds stays stiff."""
         ex, ey, ez = self.eye
         gaps = self._gaps(scene)
-        numbers = scene.spheres.numbers
+        numbers = self._numbers = scene.spheres.numbers
         # The scene a column at a time (passes in C), a sphere at a time
         # only where a column holds something unusual. (The columns are
         # strided views of the scene's array, not copies.)
@@ -285,25 +294,38 @@ class ScenePlan:
         self.bins = ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
                                everywhere, self.plane_z, jobs)
         del everywhere
-        # The groups, over the spheres with a screen box.
+        # The groups, over the spheres with a screen box: their c, size and
+        # gaps a column at a time (the operations of _primary_of and
+        # decide.shell_gap, in C), then the worst of each group.
+        boxed = self.bins.boxed()
+        bx, by, bz, br = ([column[position] for position in boxed] for column in columns)
+        fx, fy, fz = ([e - v for v in values] for e, values in zip(self.eye, (bx, by, bz)))
+        cs = list(map(sub, map(add, map(add, map(mul, fx, fx), map(mul, fy, fy)),
+                               map(mul, fz, fz)), map(mul, br, br)))
+        sizes = list(map(max, map(abs, bx), map(abs, by), map(abs, bz)))
+        if gaps is None:
+            shells = [abs(radius) + 0.01 for radius in br]
+            light_gaps, view_gaps = (
+                list(map(abs, map(sub, map(hypot, map(sub, repeat(px), bx), map(sub, repeat(py), by),
+                                           map(sub, repeat(pz), bz)), shells)))
+                for px, py, pz in (self.light, self.eye))
+        else:
+            light_gaps, view_gaps = repeat(gaps[0]), repeat(gaps[1])
         groups = {}
-        for position in self.bins.boxed():
-            x, y, z, radius = boxes[position]
-            fx, fy, fz = ex - x, ey - y, ez - z
-            c = (fx * fx + fy * fy + fz * fz) - radius * radius
-            size = max(abs(x), abs(y), abs(z))
-            if gaps is None:
-                numbers = (x, y, z)
-                light_gap = decide.shell_gap(self.light, numbers, radius)
-                view_gap = decide.shell_gap(self.eye, numbers, radius)
-            else:
-                light_gap, view_gap = gaps
+        for radius, c, size, light_gap, view_gap in zip(br, cs, sizes, light_gaps, view_gaps):
             group = groups.get((radius, c > 0.0))
             if group is None:
                 groups[radius, c > 0.0] = [size, abs(c), light_gap, view_gap, {}, {}]
-            else:
-                group[:4] = (max(group[0], size), min(group[1], abs(c)),
-                             min(group[2], light_gap), min(group[3], view_gap))
+                continue
+            if size > group[0]:
+                group[0] = size
+            if abs(c) < group[1]:
+                group[1] = abs(c)
+            if light_gap < group[2]:
+                group[2] = light_gap
+            if view_gap < group[3]:
+                group[3] = view_gap
+        del boxed, bx, by, bz, br, fx, fy, fz, cs, sizes
         self._groups, p_e, direction = groups, 0.0, 0.0
         for (radius, outside), (size, least_c, light_gap, view_gap, geometries, _) in (
                 groups.items()):
@@ -315,7 +337,10 @@ class ScenePlan:
         for radius, size in blockers.items():  # one for the spheres of a radius
             made = decide.blocker_bounds(self.bounds, radius, size)
             blockers[radius] = (made[0], made[1:])
+        # Every centre and radius plain (is_plain, a column at a time): no
+        # sphere's cone needs its own look.
         self._coned, self._blockers = light_plain, blockers
+        self._all_plain = all(_plain_column(column) for column in columns)
         self._shadows = [None] * len(kept)
         self.shadow = _Made(self._shadow_of, len(kept))
         self.light_buffer = LightBuffer(self.light, boxes, self.shadow, lazy=True, jobs=jobs)
@@ -326,10 +351,10 @@ class ScenePlan:
         shadow = self._shadows[position]
         if shadow is None:
             index = self.indices[position]
-            numbers = tuple(self.scene.spheres.numbers[index * FIELDS:index * FIELDS + 4])
-            x, y, z, radius = numbers
+            x, y, z, radius = self._numbers[index * FIELDS:index * FIELDS + 4]
             shadow = self._shadows[position] = self._compile_sphere(
-                numbers, None, None, None, self._coned and _plain(x, y, z, radius),
+                (x, y, z, radius), None, None, None,
+                self._coned and (self._all_plain or _plain(x, y, z, radius)),
                 self._shared, self._blockers[radius], None)[1]
             self._made_index[id(shadow)] = index
         return shadow
