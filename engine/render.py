@@ -557,8 +557,11 @@ class ScenePlan:
         channels = []
         for surface, ambient_light in zip(numbers[4:7], self.scene.ambient):
             value = surface * numbers[7] * ambient_light * 255.0
-            if isfinite(value) and abs(value - round(value)) > 1e-13 * abs(value) + 1e-300:
-                channels.append(channel_integer(value / 255.0))
+            fraction = value % 1.0  # (nan for inf and nan: not settled)
+            if min(fraction, 1.0 - fraction) > 1e-13 * abs(value) + 1e-300:
+                # its truncation, capped: channel_integer's, value being
+                # further from an integer than its rounding
+                channels.append(255 if value >= 255.0 else int(value) if value > 0.0 else 0)
             else:
                 channels = None
                 break
