@@ -1,6 +1,6 @@
 """Benchmark: how fast the ray caster renders, measured in one run.
 
-    python samples/bench.py            # everything (about two minutes)
+    python samples/bench.py            # everything (about eight minutes)
     python samples/bench.py --quick    # one repetition, no 4096x3072 run
     python samples/bench.py --class [N]  # grade.py on a class of N students (100)
 
@@ -14,7 +14,8 @@ Prints Markdown tables:
    the eye and a floor, made by samples/large_scene.py (radius shrinking as
    1/sqrt(n), so that they cover about the same share of the picture), with
    parsing the file, building the plan (the kinds of sphere, screen bins,
-   light buffer) and casting the rays timed apart, in this process;
+   light buffer) and casting the rays timed apart, in this process (and,
+   as the program does, its workers);
 3. large scenes as whole processes, taking turns with bunny_large.in:
    seconds, the times bunny_large's, and the peak memory of the program
    and its workers together (proportional set size, where the system
@@ -42,6 +43,7 @@ sys.path.insert(0, ROOT)
 
 import large_scene  # noqa: E402  (samples/, beside this file)
 from engine.image import P3_TEXT  # noqa: E402  (after the path is set)
+from engine.processes import available_cores  # noqa: E402
 from engine.render import ScenePlan, cast_chunks  # noqa: E402
 from engine.scene import Scene, load_scene  # noqa: E402
 
@@ -129,10 +131,12 @@ LARGE = (100000, 1000000)
 
 def build_and_cast_seconds(spheres, jobs=None):
     """Return the seconds to build the plan of spheres at 512x384 (compile
-    the spheres, screen bins, light buffer) and to cast its rays."""
+    the spheres, screen bins, light buffer) and to cast its rays, with
+    jobs processes (None: one a core), as the program builds and casts."""
     start = time.perf_counter()
     plan = ScenePlan(Scene((-10.0, 10.0, -7.5, 7.5, 512, 384), 0.0, (0.0, 0.0, -14.0),
-                           spheres, (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)))
+                           spheres, (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)),
+                     jobs=jobs)
     built = time.perf_counter()
     for _ in cast_chunks(plan, P3_TEXT, jobs):
         pass
@@ -151,7 +155,7 @@ def growth_table(directory, repeat):
         if not os.path.exists(path):
             random_scene(path, count)
         start = time.perf_counter()
-        spheres = load_scene(path, print)
+        spheres = load_scene(path, print, available_cores())  # (as the program reads it)
         parse = time.perf_counter() - start
         repeats = repeat if count < 10 ** 6 else 1  # a million: once
         runs = [build_and_cast_seconds(spheres) for _ in range(repeats)]
