@@ -510,10 +510,35 @@ class LightBuffer:
         if lazy:
             self._count = len(spheres)
             self._lazy_grid(boxed, ranges)
+            self._always_at = array('q', self.always)
             self.always = [named[index] for index in self.always]
             self.items, self.candidates = named, self._lazy_candidates
         else:
             self._grid(boxed, ranges)
+
+    def parts(self):
+        """Return a lazy buffer as bytes, which from_parts makes it again
+        of (in another process)."""
+        numbers = array('d', [number for vector in self.axis for number in vector])
+        numbers += array('d', list(self.origin) + [self.cell_size, self.side, self._count,
+                                                   len(self.cells)])
+        return _packed(numbers, self._keys, self._always_at)
+
+    @classmethod
+    def from_parts(cls, light, data, items):
+        """Return the lazy buffer for light whose parts() are data, naming
+        items[index] for each sphere."""
+        numbers, keys, always = _unpacked(data, 'd', 'd', 'q')
+        made = cls.__new__(cls)
+        made.light = light
+        made.axis = tuple(tuple(numbers[at:at + 3]) for at in (0, 3, 6))
+        made.origin, made.cell_size = (numbers[9], numbers[10]), numbers[11]
+        made.side, made._count, cells = int(numbers[12]), int(numbers[13]), int(numbers[14])
+        made._keys, made._always_at = keys, always
+        made.cells = [_UNSEEN] * cells if made.side else [None]
+        made.always = [items[index] for index in always]
+        made.items, made.candidates = items, made._lazy_candidates
+        return made
 
     def _extents(self, items, spheres):
         """Return (boxed, ranges, always) for spheres, named items: the
@@ -616,7 +641,7 @@ class LightBuffer:
         keys, cell * the spheres' count + index, 8 bytes an entry; a cell's
         items are made the first time a point asks for it (_cell)."""
         self.origin, self.cell_size, self.side = (0.0, 0.0), 1.0, 0
-        self.cells, self._keys = [None], array('q')
+        self.cells, self._keys = [None], array('d')
         if not boxed:
             return
         # (strided views of ranges, not copies)

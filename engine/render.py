@@ -291,9 +291,37 @@ class ScenePlan:
         self._primaries, self._shared, self._made_index, self._bounds_of = (
             [None] * len(kept), {}, {}, {})
         self.primary = _Made(self._primary_of, len(kept))
-        self.bins = ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
-                               everywhere, self.plane_z, jobs)
-        del everywhere
+        # The light buffer depends on none of what follows: with more than
+        # one process, a worker builds it while this one builds the bins and
+        # the bounds (processes.in_order: a worker that fails leaves it to
+        # this one).
+        def built(part):
+            if part == 'bins':
+                return ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
+                                  everywhere, self.plane_z, 1 if jobs > 1 else jobs)
+            return LightBuffer(self.light, boxes, range(len(boxes)), lazy=True).parts()
+        parts = processes.in_order(['bins', 'light'], built, min(jobs, 2))
+        try:
+            self.bins = next(parts)
+            del everywhere
+            self._lazy_bounds(columns, gaps, blockers)
+            light_parts = next(parts)
+        finally:
+            parts.close()
+        # Every centre and radius plain (is_plain, a column at a time): no
+        # sphere's cone needs its own look.
+        self._coned, self._blockers = light_plain, blockers
+        self._all_plain = all(_plain_column(column) for column in columns)
+        self._shadows = [None] * len(kept)
+        self.shadow = _Made(self._shadow_of, len(kept))
+        self.light_buffer = LightBuffer.from_parts(self.light, light_parts, self.shadow)
+
+    def _lazy_bounds(self, columns, gaps, blockers):
+        """Find a lazy plan's groups (the spheres of a radius on one side of
+        the eye, over those with a screen box, with their worst size, c and
+        gaps), the plan's largest p_e and L_dir errors from them, and each
+        radius's blocker bounds (blockers: {radius: largest size}, which
+        then holds them)."""
         # The groups, over the spheres with a screen box: their c, size and
         # gaps a column at a time (the operations of _primary_of and
         # decide.shell_gap, in C), then the worst of each group.
@@ -337,13 +365,6 @@ class ScenePlan:
         for radius, size in blockers.items():  # one for the spheres of a radius
             made = decide.blocker_bounds(self.bounds, radius, size)
             blockers[radius] = (made[0], made[1:])
-        # Every centre and radius plain (is_plain, a column at a time): no
-        # sphere's cone needs its own look.
-        self._coned, self._blockers = light_plain, blockers
-        self._all_plain = all(_plain_column(column) for column in columns)
-        self._shadows = [None] * len(kept)
-        self.shadow = _Made(self._shadow_of, len(kept))
-        self.light_buffer = LightBuffer(self.light, boxes, self.shadow, lazy=True, jobs=jobs)
 
     def _shadow_of(self, position):
         """Return the Shadow tuple of the sphere at position among the kept
