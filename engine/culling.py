@@ -35,7 +35,6 @@ from array import array
 from itertools import compress, repeat
 from operator import add, mul, sub, truediv
 
-from . import processes
 
 # Widening of every angular bound, far beyond the rounding error of the
 # intersection test, so that culling never drops a sphere the test would hit.
@@ -170,15 +169,14 @@ class ScreenBins:
     negative, as the intersection test computes it, for every ray."""
 
     def __init__(self, eye, xs, ys, spheres, items=None, cull=True,
-                 everywhere=None, plane_z=0.0, jobs=1):
+                 everywhere=None, plane_z=0.0):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
         (sequences, computed on demand if need be) on the plane z = plane_z
         and spheres, a list of (x, y, z, radius) tuples; the pixels list
         items[index] for each sphere (by default its index), looked up the
         first time a row its box reaches is asked for (items may make it
         then). cull=False puts every sphere in every pixel, and so does
-        everywhere[index] True for one sphere. The boxes of a large scene
-        are found by jobs processes (_shared_out)."""
+        everywhere[index] True for one sphere."""
         self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
@@ -196,16 +194,7 @@ class ScreenBins:
             side = 1.0 if depth > 0.0 else -1.0
             columns = _Monotone(_slopes(xs, ex, abs(depth)))
             rows = _Monotone(_slopes(ys, ey, abs(depth)))
-            if jobs > 1 and len(spheres) >= _SHARED_OUT_LEAST:
-                boxes = []
-                for data in _shared_out(len(spheres), lambda start, stop: _packed(array('q', [
-                        number for box in _boxes(_part(spheres, start, stop), eye, side,
-                                                 columns, rows, everywhere, whole, start)
-                        for number in box])), jobs):
-                    flat = _unpacked(data, 'q')[0]
-                    boxes += [tuple(flat[at:at + 5]) for at in range(0, len(flat), 5)]
-            else:
-                boxes = _boxes(spheres, eye, side, columns, rows, everywhere, whole)
+            boxes = _boxes(spheres, eye, side, columns, rows, everywhere, whole)
         # In the order of their first rows, for the sweep.
         boxes.sort(key=lambda box: box[3])
         self._by_first_row = boxes
@@ -328,13 +317,12 @@ class _Negated:
         return -self.values[index]
 
 
-def _boxes(spheres, eye, side, columns, rows, everywhere, whole, start=0):
+def _boxes(spheres, eye, side, columns, rows, everywhere, whole):
     """Return the screen boxes (index, i0, i1, j0, j1) of spheres that a
     primary ray may meet: the columns.span of slope_range(x - ex, (z - ez)
     * side, radius) and the rows.span of slope_range(y - ey, ...), whole
     for a sphere of everywhere (a list of bools, or None). (An overflowing
-    difference makes slope_range give every slope.) The first sphere has
-    index start.
+    difference makes slope_range give every slope.)
 
     slope_range's branch for a circle wholly in front, with its widening,
     and span are written out here (the same operations in the same order,
@@ -350,7 +338,7 @@ def _boxes(spheres, eye, side, columns, rows, everywhere, whole, start=0):
     columns_down, rows_down = columns.descending, rows.descending
     boxes = []
     append = boxes.append
-    for index, (x, y, z, radius) in enumerate(spheres, start):
+    for index, (x, y, z, radius) in enumerate(spheres):
         if everywhere is not None and everywhere[index]:
             append((index,) + whole)
             continue
@@ -395,33 +383,6 @@ def _boxes(spheres, eye, side, columns, rows, everywhere, whole, start=0):
             continue  # between two rows of pixels
         append((index, i0, i1, j0, last_at(row_keys, high, j0) - 1))
     return boxes
-
-
-# A scene of this many spheres or more has its screen boxes and light
-# extents found by as many processes as it renders with.
-_SHARED_OUT_LEAST = 1 << 16
-
-
-def _shared_out(count, work, jobs):
-    """Yield work(start, stop) (bytes) for slices of range(count), in
-    order, one slice a process (processes.in_order: a worker that fails
-    leaves its slice to this process)."""
-    step = -(-count // jobs)
-    slices = [(start, min(count, start + step)) for start in range(0, count, step)]
-    blocks = processes.in_order(slices, lambda piece: work(*piece), jobs)
-    try:
-        yield from blocks
-    finally:
-        blocks.close()
-
-
-def _part(spheres, start, stop):
-    """Return the spheres start..stop-1 of a sequence of (x, y, z, radius)
-    tuples (or of one with columns), as an iterable of them."""
-    columns = getattr(spheres, 'columns', None)
-    if columns is not None:
-        return zip(*(column[start:stop] for column in columns))
-    return spheres[start:stop]
 
 
 def _packed(*arrays):
@@ -473,12 +434,11 @@ class LightBuffer:
     light, on a grid over the plane one unit along the axis from the light
     to the scene."""
 
-    def __init__(self, light, spheres, items=None, lazy=False, jobs=1):
+    def __init__(self, light, spheres, items=None, lazy=False):
         """Build the buffer for light (x, y, z) and spheres, a sequence of
         (x, y, z, radius) tuples; it names items[index] for each sphere (by
         default its index): where lazy, only the first time a point asks
-        for a cell that holds it (items may make it then), the extents of
-        a large scene then found by jobs processes (_shared_out)."""
+        for a cell that holds it (items may make it then)."""
         self.light = light
         items = list(range(len(spheres))) if items is None else items
         named = items
@@ -494,19 +454,7 @@ class LightBuffer:
         sy = sum(columns[1] if columns else (s[1] for s in spheres)) / len(spheres) - ly
         sz = sum(columns[2] if columns else (s[2] for s in spheres)) / len(spheres) - lz
         self.axis = _orthonormal_basis(sx, sy, sz)
-        if lazy and jobs > 1 and len(spheres) >= _SHARED_OUT_LEAST:
-            boxed, ranges, always = array('q'), array('d'), array('q')
-            for data in _shared_out(len(spheres), lambda start, stop: _packed(*self._extents(
-                    range(start, stop), _part(spheres, start, stop))), jobs):
-                found, box_ranges, out = _unpacked(data, 'q', 'd', 'q')
-                del data
-                boxed += found
-                ranges += box_ranges
-                always += out
-                del found, box_ranges, out
-            self.always = list(always)
-        else:
-            boxed, ranges, self.always = self._extents(items, spheres)
+        boxed, ranges, self.always = self._extents(items, spheres)
         if lazy:
             self._count = len(spheres)
             self._lazy_grid(boxed, ranges)

@@ -298,7 +298,7 @@ class ScenePlan:
         def built(part):
             if part == 'bins':
                 return ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
-                                  everywhere, self.plane_z, 1 if jobs > 1 else jobs)
+                                  everywhere, self.plane_z)
             return LightBuffer(self.light, boxes, range(len(boxes)), lazy=True).parts()
         parts = processes.in_order(['bins', 'light'], built, min(jobs, 2))
         try:

@@ -296,10 +296,9 @@ class TestRender(unittest.TestCase):
             self.assertGreater(made, 0)
             self.assertEqual(render.image_text(plan(), 2), eager)
             self.assertEqual(render.image_text(plan(cull=False), 1), eager)
-            # Its screen boxes and light extents found by two processes
-            # (the bound for that lowered too): the same boxes and cells.
-            with unittest.mock.patch.object(culling, '_SHARED_OUT_LEAST', 100):
-                shared = plan(jobs=2)
+            # Built by two processes (its light buffer by a worker, sent
+            # back as bytes): the same boxes and cells.
+            shared = plan(jobs=2)
             self.assertEqual(shared.bins.boxes, lazy.bins.boxes)
             self.assertEqual(shared.light_buffer._keys, lazy.light_buffer._keys)
             self.assertEqual(shared.light_buffer.always, lazy.light_buffer.always)
