@@ -32,7 +32,6 @@ f.f - r**2 with f = eye - centre, a band a discriminant's error.
 
 import math
 
-from .image import SLOTS
 from .scene import decimal_parts
 
 
@@ -54,9 +53,8 @@ from .scene import decimal_parts
 #   by less than its rounding);
 # - L . N, R . V_dir against MARGIN, and two distances against each other
 #   within the sum of their errors;
-# - each channel against the integers, in a table of SLOTS slots an
-#   integer: a value in the slot that holds an integer is looked at again
-#   (channel_bound).
+# - each channel against the integers: a value within half of 1 / SLOTS
+#   of an integer is looked at again (channel_bound).
 
 UNIT = 2.0 ** -53
 
@@ -64,9 +62,11 @@ UNIT = 2.0 ** -53
 # stiff.
 MARGIN = 1e-5
 
-# The fast path's channel table has this many slots for each integer; a
-# sphere whose channels may be off by more than STIFF_CHANNEL (of one
-# integer) is stiff, since its values could leave their slot.
+# The fast path looks again at a channel whose value (times 255) lies
+# within half of 1 / SLOTS of an integer, its slot; a sphere whose channels
+# may be off by more than STIFF_CHANNEL (of one integer) is stiff, since
+# its values could leave their slot unseen.
+SLOTS = 1024
 STIFF_CHANNEL = 0.25 / SLOTS
 
 # A ray whose discriminant is below GRAZE times the radius squared grazes

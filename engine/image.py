@@ -20,7 +20,6 @@ import io
 import re
 import struct
 import zlib
-from math import floor, inf
 
 from cast import channel_integer
 
@@ -60,41 +59,12 @@ class Encoding:
 
     base[v] is what channel byte v becomes, row_start what begins each row
     (or None), join what makes one piece of a list of them and finish what
-    the piece is written as (text for P3, bytes for PNG). tokens is the
-    fine table the pixel loop looks a channel up in: a channel's value
-    times 255 SLOTS, plus half a slot, picks slot n, which stands for the
-    integer n // SLOTS, except the slots that hold an integer (n a multiple
-    of SLOTS), whose token carries the encoding's mark after it, a
-    character no other token holds: a value there is within half a slot of
-    an integer and is looked at again (render.py).
-    floor_of and limit are what the loop applies to the scaled value:
-    math.floor, and the first value past the table (255 SLOTS + 1)."""
+    the piece is written as (text for P3, bytes for PNG)."""
 
-    __slots__ = ('base', 'row_start', 'join', 'finish', 'mark', 'floor_of', 'limit',
-                 '_tokens')
+    __slots__ = ('base', 'row_start', 'join', 'finish')
 
-    def __init__(self, base, row_start, join, finish, mark, floor_of=floor, limit=None,
-                 tokens=None):
+    def __init__(self, base, row_start, join, finish):
         self.base, self.row_start, self.join, self.finish = base, row_start, join, finish
-        self.mark = mark
-        self.floor_of = floor_of
-        self.limit = 255 * SLOTS + 1.0 if limit is None else limit
-        self._tokens = tokens
-
-    @property
-    def tokens(self):
-        """The fine table (made when first asked for: 261,121 entries)."""
-        if self._tokens is None:
-            table = []
-            for token in self.base[:255]:
-                table += [token] * SLOTS
-            for k in range(1, 256):  # the slots that hold an integer
-                table[k * SLOTS:k * SLOTS + 1] = [self.base[k] + self.mark]
-            self._tokens = table
-        return self._tokens
-
-
-SLOTS = 1024
 
 
 def _same(text):
@@ -105,23 +75,13 @@ def _latin_bytes(text):
     return text.encode('latin-1')
 
 
-class _Echo:
-    """A table that gives back what it is looked up with."""
-
-    def __getitem__(self, value):
-        return value
-
-
-# P3 text, one value a line, its mark a NUL (text with none stays ASCII,
-# and is searched for one at C speed); PNG data, each row behind its filter
-# byte 0, made as text of one character a byte, then encoded, its mark a
-# character beyond Latin-1 (which text without one is known not to hold);
-# CAPTURE gives the loop's scaled channel values themselves (a list of
-# floats).
-P3_TEXT = Encoding(tuple(_CHANNEL_TEXT), None, ''.join, _same, '\x00')
+# P3 text, one value a line; PNG data, each row behind its filter byte 0,
+# made as text of one character a byte, then encoded; CAPTURE gives the
+# loop's channel values themselves (a list of floats: render.py).
+P3_TEXT = Encoding(tuple(_CHANNEL_TEXT), None, ''.join, _same)
 PNG_DATA = Encoding(tuple(chr(value) for value in range(256)), '\x00', ''.join,
-                    _latin_bytes, '\uffff')
-CAPTURE = Encoding((0.0,) * 256, None, list, _same, None, float, inf, _Echo())
+                    _latin_bytes)
+CAPTURE = Encoding((0.0,) * 256, None, list, _same)
 
 
 def _chunk(kind, data):

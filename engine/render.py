@@ -21,14 +21,14 @@ from outside.
 
 Key: d = (dx, dy, dz) is a primary ray's direction, f = origin - centre, a,
 b, c the intersection's coefficients (collisions.py), u = (ux, uy, uz) is
-L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums,
-in slots (image.Encoding: a value times 255 SLOTS, plus half a slot).
+L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums
+(their channels times 255, plus half a slot: see NUDGE).
 """
 
 from array import array
 from collections import namedtuple
 from itertools import compress, repeat
-from math import copysign, hypot, inf, isfinite, sqrt
+from math import copysign, floor, hypot, inf, isfinite, sqrt
 from operator import add, mul, sub
 
 from cast import SURFACE_OFFSET, cast_ray, channel_integer
@@ -37,17 +37,22 @@ from data import Ray, Vector
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
 from . import decide, processes
-from .decide import blocker_bounds_at
+from .decide import SLOTS, blocker_bounds_at
 from .culling import (AWAY_LEAST_B, BOX_RANGE, NO_CONE, LightBuffer, ScreenBins,
                       light_cone)
-from .image import CAPTURE, P3_TEXT, SLOTS, p3_header
+from .image import CAPTURE, P3_TEXT, p3_header
 from .scene import FIELDS, SphereArray, plan_bytes, rows, teaching
 
-# A colour's value times SCALE is its place in the encodings' tables, and
-# NUDGE, added to the ambient term, is half a slot: each slot then holds
-# the values within half a slot of its middle.
+# A colour's value times SCALE is its place in slots (decide.SLOTS a
+# channel), and NUDGE, added to the ambient term, is half a slot: each slot
+# then holds the values within half a slot of its middle. The pixel loop
+# takes a channel times 255 (SCALE / SLOTS, a power of two apart, so that
+# each is the other scaled exactly); one in [k, EDGES[k]) is in the slot
+# that holds the integer k, within half a slot of it, and is looked at
+# again (no slot of 0: a value about 0 is 0 either way).
 SCALE = 255.0 * SLOTS
 NUDGE = 0.5 / SCALE
+EDGES = (0.0,) + tuple(k + 1.0 / SLOTS for k in range(1, 256))
 
 
 # ---------------------------------------------------------------- the plan
@@ -166,6 +171,7 @@ class ScenePlan:
             light_plain = culls and is_plain(*self.light)
             self.colour_careful = not within_colour_range(
                 tuple(scene.ambient) + self.light_color)
+            self.positive = min(tuple(scene.ambient) + self.light_color) >= 0.0
             if (light_plain and isinstance(scene.spheres, SphereArray)
                     and scene.exact is None and len(scene.spheres) > _EAGER_MOST):
                 self._compile_lazy(scene, culls, light_plain,
@@ -174,6 +180,9 @@ class ScenePlan:
                 self._compile(scene, culls, light_plain)
             # The shadow test's early out is proven for plain spheres.
             self.away_b = AWAY_LEAST_B if culls else inf
+            # No channel of a lit point is below NUDGE where no colour
+            # factor is below 0 (and none overflows): see _cast.
+            self.positive = self.positive and not self.colour_careful
 
     def _compile(self, scene, culls, light_plain):
         """Make every sphere's tuples (a sphere of radius 0 is never hit),
@@ -196,6 +205,7 @@ class ScenePlan:
                 colouring = self._colouring(index, numbers, shared)
                 self.colour_careful = (self.colour_careful
                                        or not within_colour_range(numbers[4:10]))
+                self.positive = self.positive and min(numbers[4:10]) >= 0.0
             entry = [index, numbers, (fx, fy, fz), c, size, colouring, None]
             kept.append(entry)
             # The spheres of a radius, on one side of the eye, share the
@@ -284,8 +294,13 @@ class ScenePlan:
                 if size > blockers.get(radius, -1.0):
                     blockers[radius] = size
         del sizes
-        if not all(within_colour_range(memoryview(numbers)[k::FIELDS]) for k in range(4, 10)):
-            self.colour_careful = True
+        for k in range(4, 10):  # each colour factor's column: its least and largest
+            column = memoryview(numbers)[k::FIELDS]
+            least, largest = min(column), max(column)
+            if not within_colour_range((least, largest)):
+                self.colour_careful = True
+            if least < 0.0:
+                self.positive = False
         boxes = _Boxes(xs, ys, zs, radii)
         self.indices = kept
         self._primaries, self._shared, self._made_index, self._bounds_of = (
@@ -710,20 +725,21 @@ def fast_rows(plan, start, stop, first=0, last=None, encoding=P3_TEXT):
     dxs = [x - ex for x in plan.xs.span(first, last)]
     dx_dxs = [dx * dx for dx in dxs]
     pixels = list(plan.bins.rows(start, stop, first, last))
-    out = _cast(plan, [(j, zip(dxs, dx_dxs, row)) for j, row in
-                       zip(range(start, stop), pixels)],
-                encoding, encoding.row_start if first == 0 else None, first, dxs)
-    text = encoding.join(out)
-    if encoding.mark in text:
-        text = _settled(plan, text, start, first, dxs, pixels, encoding)
-    return encoding.finish(text)
+    out, marked = _cast(plan, [(j, zip(dxs, dx_dxs, row)) for j, row in
+                               zip(range(start, stop), pixels)],
+                        encoding, encoding.row_start if first == 0 else None, first, dxs)
+    if marked:
+        _settled(plan, out, marked, first, dxs, encoding)
+    return encoding.finish(encoding.join(out))
 
 
 def _cast(plan, rows, encoding, row_start, first, dxs):
-    """Return the pieces of rows, each (j, pixels) with pixels (dx, dx * dx,
-    candidates) of row j, in encoding, row_start before each row (or
-    None); the columns' dx are dxs, from column first on (a pixel made
-    exactly finds its column there).
+    """Return (the pieces of rows, marked): rows each (j, pixels) with
+    pixels (dx, dx * dx, candidates) of row j, in encoding, row_start
+    before each row (or None); the columns' dx are dxs, from column first
+    on (a pixel made exactly finds its column there). marked lists the
+    pixels with a channel within half a slot of an integer, each (the place
+    of its first piece, j, dx, candidates), for _settled.
 
     This mirrors cast_ray with sphere_intersection_t, nearest_intersection
     and in_shadow written out inline: a function call per pixel or per
@@ -732,9 +748,8 @@ def _cast(plan, rows, encoding, row_start, first, dxs):
     vector_math's length and normalize are called only where a squared
     length leaves the range of their fast branch. Each decision is tested
     against its bound on the way (decide.py), and each channel becomes its
-    slot in the encoding's table (image.Encoding) as the pixel is done; a
-    pixel any of whose decisions the floats cannot settle is made exactly
-    (Careful)."""
+    piece of the encoding as the pixel is done; a pixel any of whose
+    decisions the floats cannot settle is made exactly (Careful)."""
     ex, ey, ez = plan.eye
     dz = plan.plane_z - ez
     dz_dz = dz * dz
@@ -744,10 +759,9 @@ def _cast(plan, rows, encoding, row_start, first, dxs):
     colour_careful = plan.colour_careful
     lx, ly, lz = plan.light
     light_red, light_green, light_blue = plan.light_color
-    tokens, base, floor_of, limit = (encoding.tokens, encoding.base, encoding.floor_of,
-                                     encoding.limit)
+    base = encoding.base
     top, bottom = base[255], base[0]
-    white = encoding.join([base[255]] * 3)
+    white = encoding.join([top] * 3)
     capture = encoding is CAPTURE
     colour_careful = colour_careful or capture  # (capture: see _settled)
     # The bounds the decisions are tested against (decide.py).
@@ -757,8 +771,11 @@ def _cast(plan, rows, encoding, row_start, first, dxs):
     # The module's names the pixel loop reads, as locals (faster to load: 1%
     # of sphere.in).
     smallest, offset, infinity, scale = SMALLEST_SAFE_SQUARE, SURFACE_OFFSET, inf, SCALE
-    root_of = sqrt
-    out = []
+    root_of, floor_of, edges = sqrt, floor, EDGES
+    # where positive, no channel of a lit point is below 0: each sum starts
+    # at its ambient term plus NUDGE and adds terms of factors at least 0
+    positive = plan.positive
+    out, marked = [], []
     append = out.append
     for j, pixels in rows:
         if row_start is not None:
@@ -945,21 +962,38 @@ def _cast(plan, rows, encoding, row_start, first, dxs):
                         append((hit, hit_discriminant, light_distance,
                                 0.0 if exponent is None or not highlight > 0.0 else highlight,
                                 pex - ex, pey - ey, pez - ez))
-                # cast.channel_integer, through the encoding's table of
-                # slots (float constants and math.floor keep each step on
-                # the interpreter's fast float paths, where a float met with
-                # an int, and int(), take slow general ones).
-                red, green, blue = red * scale, green * scale, blue * scale
-                append(tokens[floor_of(red)] if 0.0 < red < limit
-                       else top if red >= limit else bottom)
-                append(tokens[floor_of(green)] if 0.0 < green < limit
-                       else top if green >= limit else bottom)
-                append(tokens[floor_of(blue)] if 0.0 < blue < limit
-                       else top if blue >= limit else bottom)
+                        for value in (red * scale, green * scale, blue * scale):
+                            append(value if 0.0 < value < infinity else 0.0)
+                        continue
+                # cast.channel_integer, each channel's integer its piece,
+                # the pixel marked where a channel lies in its integer's
+                # own slot (EDGES). Float constants and math.floor keep
+                # each step on the interpreter's fast float paths, where a
+                # float met with an int, and int(), take slow general ones;
+                # an integer below 256 is one the interpreter keeps made.
+                red, green, blue = red * 255.0, green * 255.0, blue * 255.0
+                if (red < 256.0 and green < 256.0 and blue < 256.0
+                        and (positive or 0.0 < red and 0.0 < green and 0.0 < blue)):
+                    kr, kg, kb = floor_of(red), floor_of(green), floor_of(blue)
+                    if red < edges[kr] or green < edges[kg] or blue < edges[kb]:
+                        marked.append((len(out), j, dx, candidates))
+                    append(base[kr])
+                    append(base[kg])
+                    append(base[kb])
+                    continue
+                start = len(out)  # a channel below 0 or past 255
+                for value in (red, green, blue):
+                    if 0.0 < value < 256.0:
+                        k = floor_of(value)
+                        append(base[k])
+                        if value < edges[k]:
+                            marked.append((start, j, dx, candidates))
+                    else:
+                        append(top if value >= 256.0 else bottom)
             except Careful:
                 for channel in _exact_pixel(plan, first + dxs.index(dx), j, candidates):
                     append(base[channel])
-    return out
+    return out, marked
 
 
 def _one_place(plan, first, second):
@@ -1086,23 +1120,18 @@ def unsettled(plan, column, row):
                   % (column, row, MOST_DIGITS))
 
 
-def _settled(plan, text, start, first, dxs, pixels, encoding):
-    """Return text with each pixel that has a channel marked in it (a value
-    within half a slot of an integer) settled: the pixel cast again for
-    its values, which stand where they are further from the integer than
-    the pixel's channels may err (decide.pixel_channel_error), else the
-    pixel made exactly."""
-    width = len(dxs)
-    if encoding.row_start is None:
-        text, spans = _p3_spans(text, encoding.mark)
-    else:
-        text, spans = _byte_spans(text, encoding.mark, first == 0, width)
-    pieces, done = [], 0
-    for pixel in sorted(spans):
-        j, i = start + pixel // width, first + pixel % width
-        candidates = pixels[j - start][i - first]
-        dx = dxs[i - first]
-        found = _cast(plan, [(j, [(dx, dx * dx, candidates)])], CAPTURE, None, first, dxs)
+def _settled(plan, out, marked, first, dxs, encoding):
+    """Settle in out, the pieces _cast made in encoding, each pixel it
+    marked (a channel within half a slot of an integer): the pixel cast
+    again for its values, which stand where they are further from the
+    integer than the pixel's channels may err (decide.pixel_channel_error),
+    else the pixel made exactly."""
+    done = set()
+    for start, j, dx, candidates in marked:
+        if start in done:
+            continue  # (two of its channels marked)
+        done.add(start)
+        found, _ = _cast(plan, [(j, [(dx, dx * dx, candidates)])], CAPTURE, None, first, dxs)
         channels = None
         if len(found) == 4:
             hit, discriminant, light_distance, highlight, vx, vy, vz = found[0]
@@ -1111,57 +1140,8 @@ def _settled(plan, text, start, first, dxs, pixels, encoding):
                 sqrt(vx * vx + vy * vy + vz * vz), highlight)
             channels = [_near_channel(value, error) for value in found[1:]]
         if channels is None or None in channels:
-            channels = _exact_pixel(plan, i, j, candidates)
-        low, high = spans[pixel]
-        pieces += [text[done:low]] + [encoding.base[channel] for channel in channels]
-        done = high
-    pieces.append(text[done:])
-    return ''.join(pieces)
-
-
-def _p3_spans(text, marker):
-    """Return (text, {pixel: (start, end)}) for P3 text whose channels
-    marked with marker belong to pixels that span start..end (marks and
-    all)."""
-    spans, channel, scanned = {}, -1, 0
-    mark = text.find(marker)
-    while mark != -1:
-        channel += text.count('\n', scanned, mark)  # the channel the mark follows
-        scanned = mark
-        pixel = channel // 3
-        if pixel not in spans:
-            low = mark
-            for _ in range(channel - 3 * pixel + 1):  # back to the pixel's start
-                low = text.rfind('\n', 0, low - 1) + 1 if low > 0 else 0
-                if text.startswith(marker, low):
-                    low += 1
-            high = mark + 1
-            for _ in range(3 * pixel + 2 - channel):  # on to its end
-                high = text.find('\n', high) + 1
-                if text.startswith(marker, high):
-                    high += 1
-            spans[pixel] = (low, high)
-        mark = text.find(marker, mark + 1)
-    return text, spans
-
-
-def _byte_spans(text, marker, starts, width):
-    """Return (text without marks, {pixel: (start, end)}) for PNG data of
-    one character a channel (and one before each row, where starts), some
-    of them marked with marker."""
-    spans, marks = {}, 0
-    row = 3 * width + (1 if starts else 0)
-    mark = text.find(marker)
-    while mark != -1:
-        at = mark - 1 - marks  # the marked character, in the text without marks
-        marks += 1
-        line, column = divmod(at, row)
-        channel = line * 3 * width + column - (1 if starts else 0)
-        pixel = channel // 3
-        low = line * row + (1 if starts else 0) + 3 * (pixel - line * width)
-        spans[pixel] = (low, low + 3)
-        mark = text.find(marker, mark + 1)
-    return text.replace(marker, ''), spans
+            channels = _exact_pixel(plan, first + dxs.index(dx), j, candidates)
+        out[start:start + 3] = [encoding.base[channel] for channel in channels]
 
 
 def _near_channel(value, error):
@@ -1195,7 +1175,6 @@ def cast_chunks(plan, encoding, jobs=None):
     room = processes.memory_available()
     if room is not None:
         jobs = min(jobs, 1 + room // max(1, plan_bytes(len(plan.primary))))
-    encoding.tokens  # the table made once, before the workers start
     blocks = processes.in_order(
         chunks, lambda chunk: fast_rows(plan, *chunk, encoding=encoding), jobs)
     try:

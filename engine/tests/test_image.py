@@ -75,18 +75,6 @@ class TestImage(unittest.TestCase):
         self.assertEqual(image.PNG_DATA.base[51], '3')
         self.assertEqual(image.PNG_DATA.finish('3'), b'3')
         self.assertEqual((image.P3_TEXT.row_start, image.PNG_DATA.row_start), (None, '\x00'))
-        # The fine table: slot n stands for n // SLOTS, and the slot that
-        # holds the integer 51 carries the mark, a character no token holds.
-        for encoding in (image.P3_TEXT, image.PNG_DATA):
-            slots, tokens = image.SLOTS, encoding.tokens
-            with self.subTest(mark=encoding.mark):
-                self.assertEqual(len(tokens), 255 * slots + 1)
-                self.assertEqual(tokens[51 * slots - 1], encoding.base[50])
-                self.assertEqual(tokens[51 * slots], encoding.base[51] + encoding.mark)
-                self.assertEqual(tokens[51 * slots + 1], encoding.base[51])
-                self.assertEqual(tokens[255 * slots], encoding.base[255] + encoding.mark)
-                self.assertEqual(sum(encoding.mark in token for token in tokens), 255)
-                self.assertFalse(any(encoding.mark in token for token in encoding.base))
 
     # Each row: the bytes of a file, its width and height, its pixels.
     LAYOUTS = [
