@@ -349,6 +349,16 @@ def _shaded(geometry, colouring, ambient, light_color):
     return made if made.channel < STIFF_CHANNEL else STIFF
 
 
+# Colour products can reach nan (inf * 0) only with factors beyond this.
+COLOUR_RANGE = 1e100
+
+
+def within_colour_range(factors):
+    """Return True when no product of the colour factors can overflow into
+    nan (inf * 0): all of them within COLOUR_RANGE."""
+    return max(map(abs, factors)) <= COLOUR_RANGE
+
+
 def saturates(surface, finish, ambient, light):
     """Return True when a channel is 255 at every point of a sphere, lit
     or not: its terms can add nothing below 0 (surface, ambient light and

@@ -25,11 +25,8 @@ L_dir, n = (nx, ny, nz) is N, pe = p_e, red/green/blue the colour's sums
 (their channels times 255, plus half a slot: see NUDGE).
 """
 
-from array import array
 from collections import namedtuple
-from itertools import compress, repeat
-from math import copysign, floor, hypot, inf, isfinite, sqrt
-from operator import add, mul, sub
+from math import copysign, floor, inf, isfinite, sqrt
 
 from cast import SURFACE_OFFSET, cast_ray, channel_integer
 from collisions import nearest_root
@@ -37,9 +34,9 @@ from data import Ray, Vector
 from vector_math import SMALLEST_SAFE_SQUARE, length_vector, normalize_vector
 
 from . import decide, processes
-from .decide import SLOTS, blocker_bounds_at
-from .culling import (AWAY_LEAST_B, BOX_RANGE, NO_CONE, LightBuffer, ScreenBins,
-                      light_cone)
+from .decide import SLOTS, blocker_bounds_at, within_colour_range
+from .culling import (AWAY_LEAST_B, BOX_RANGE, NO_CONE, ScreenBins, is_plain, light_cone,
+                      plain_sphere)
 from .image import CAPTURE, P3_TEXT, p3_header
 from .scene import FIELDS, SphereArray, plan_bytes, rows, teaching
 
@@ -97,44 +94,10 @@ Shadow = namedtuple('Shadow', 'sx sy sz radius_squared away mx my mz limit_cone 
 _FEW_SPHERES = 4
 
 # A scene of more spheres makes a sphere's Primary, colouring and bounds
-# only when a row first asks for it (ScenePlan._compile_lazy); one of this
+# only when a row first asks for it (large.py); one of this
 # many or fewer makes every one at once, before the rows are shared out.
 _EAGER_MOST = 1 << 15
 
-# Colour products can reach nan (inf * 0) only with factors beyond this.
-_COLOUR_RANGE = 1e100
-
-# Spheres share the floats of this many colourings (colour and finish) at
-# most: a scene of as many colours as spheres would gain nothing by more.
-_SHARED_MOST = 1 << 12
-
-# A scene whose numbers are 0 or within this (or nearer 0 than its
-# inverse) is within what the culling's bounds take (see culling.py).
-PLAIN_RANGE = 2.0 ** 100
-
-
-def is_plain(*numbers):
-    """Return True when every one of the numbers is 0 or lies within
-    PLAIN_RANGE of 1 (between 2**-100 and 2**100 in size)."""
-    return all(number == 0.0 or 1 / PLAIN_RANGE <= abs(number) <= PLAIN_RANGE
-               for number in numbers)
-
-
-def _plain_column(column):
-    """Return True when every number of column is plain (is_plain):
-    passes in C."""
-    sizes = list(map(abs, column))
-    return (isfinite(sum(sizes)) and max(sizes, default=0.0) <= PLAIN_RANGE
-            and min(filter(None, sizes), default=1.0) >= 1 / PLAIN_RANGE)
-
-
-def _plain(x, y, z, radius):
-    """Return is_plain(x, y, z, radius), written out (once a sphere)."""
-    most, least = PLAIN_RANGE, 1 / PLAIN_RANGE
-    x, y, z, radius = abs(x), abs(y), abs(z), abs(radius)
-    return (x <= most and y <= most and z <= most and radius <= most
-            and (x >= least or x == 0.0) and (y >= least or y == 0.0)
-            and (z >= least or z == 0.0) and (radius >= least or radius == 0.0))
 
 
 class ScenePlan:
@@ -150,6 +113,11 @@ class ScenePlan:
     (decide.sphere_bounds: numbers beyond plain ones, the eye or the light
     near its surface, a far sphere of a small radius) is stiff: every pixel
     whose ray may meet it is made exactly."""
+
+    # Spheres share the floats of this many colourings (colour and finish)
+    # at most: a scene of as many colours as spheres would gain nothing by
+    # more.
+    SHARED_MOST = 1 << 12
 
     def __init__(self, scene, cull=True, jobs=1):
         min_x, max_x, min_y, max_y, width, height = scene.view
@@ -174,7 +142,8 @@ class ScenePlan:
             self.positive = min(tuple(scene.ambient) + self.light_color) >= 0.0
             if (light_plain and isinstance(scene.spheres, SphereArray)
                     and scene.exact is None and len(scene.spheres) > _EAGER_MOST):
-                self._compile_lazy(scene, culls, light_plain,
+                from . import large  # (a scene of the course's size needs none of it)
+                large.compile_plan(self, scene, culls, light_plain,
                                    processes.available_cores() if jobs is None else jobs)
             else:
                 self._compile(scene, culls, light_plain)
@@ -195,7 +164,7 @@ class ScenePlan:
         gaps, groups = self._gaps(scene), {}
         for index, numbers in enumerate(rows(scene.spheres)):
             x, y, z, radius = numbers[:4]
-            if not radius * radius > 0.0 and _plain(x, y, z, radius):
+            if not radius * radius > 0.0 and plain_sphere(x, y, z, radius):
                 continue
             fx, fy, fz = ex - x, ey - y, ez - z
             c = (fx * fx + fy * fy + fz * fz) - radius * radius
@@ -236,7 +205,7 @@ class ScenePlan:
             blockers[radius] = (made[0], made[1:])
         for index, numbers, f, c, size, colouring, bounds in kept:
             x, y, z, radius = numbers[:4]
-            coned = light_plain and _plain(x, y, z, radius)
+            coned = light_plain and plain_sphere(x, y, z, radius)
             settle = blockers[radius]
             primary, shadow = self._compile_sphere(numbers, f, c, bounds, coned, shared,
                                                    settle, colouring)
@@ -249,184 +218,10 @@ class ScenePlan:
             self.primary = with_casters(self.primary, self.shadow)
         self.bins = ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
                                everywhere, self.plane_z)
-        self.light_buffer = (LightBuffer(self.light, boxes, self.shadow)
-                             if buffered else None)
-
-    def _compile_lazy(self, scene, culls, light_plain, jobs):
-        """_compile for a large scene (a SphereArray of more than
-        _EAGER_MOST spheres, lit from plain numbers): the screen bins and
-        the light buffer, made here; a sphere's Primary, its colouring and
-        its decide.SphereBounds only the first time a row its screen box
-        reaches asks (_primary_of), its Shadow the first time a shadow ray's
-        cell holds it, or its Primary is made (_shadow_of), by each process
-        for itself. The bounds
-        of the spheres of a radius on one side of the eye are their group's
-        worst, over the spheres with a screen box (only those have a p_e),
-        which also gives the plan's largest errors; a sphere stiff at its
-        group's bounds stays stiff."""
-        ex, ey, ez = self.eye
-        gaps = self._gaps(scene)
-        numbers = self._numbers = scene.spheres.numbers
-        # The scene a column at a time (passes in C), a sphere at a time
-        # only where a column holds something unusual. (The columns are
-        # strided views of the scene's array, not copies.)
-        columns = [memoryview(numbers)[k::FIELDS] for k in range(4)]
-        xs, ys, zs, radii = columns
-        kept = range(len(radii))
-        if not min(map(abs, radii), default=1.0) > 1e-150:  # a square may not be > 0
-            kept = [index for index, (x, y, z, radius) in enumerate(zip(*columns))
-                    if radius * radius > 0.0 or not _plain(x, y, z, radius)]
-            columns = [array('d', [column[index] for index in kept]) for column in columns]
-            xs, ys, zs, radii = columns
-        sizes = list(map(max, map(abs, xs), map(abs, ys), map(abs, zs)))
-        everywhere = None
-        if not (max(sizes, default=0.0) <= BOX_RANGE
-                and max(map(abs, radii), default=0.0) <= BOX_RANGE):
-            everywhere = [not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE)
-                          for size, radius in zip(sizes, radii)]
-        blockers = {}  # the largest size a radius
-        distinct = set(radii)
-        if len(distinct) <= 8:
-            for radius in distinct:
-                blockers[radius] = max(compress(sizes, map(radius.__eq__, radii)))
-        else:
-            for radius, size in zip(radii, sizes):
-                if size > blockers.get(radius, -1.0):
-                    blockers[radius] = size
-        del sizes
-        for k in range(4, 10):  # each colour factor's column: its least and largest
-            column = memoryview(numbers)[k::FIELDS]
-            least, largest = min(column), max(column)
-            if not within_colour_range((least, largest)):
-                self.colour_careful = True
-            if least < 0.0:
-                self.positive = False
-        boxes = _Boxes(xs, ys, zs, radii)
-        self.indices = kept
-        self._primaries, self._shared, self._made_index, self._bounds_of = (
-            [None] * len(kept), {}, {}, {})
-        self.primary = _Made(self._primary_of, len(kept))
-        # The light buffer depends on none of what follows: with more than
-        # one process, a worker builds it while this one builds the bins and
-        # the bounds (processes.in_order: a worker that fails leaves it to
-        # this one).
-        def built(part):
-            if part == 'bins':
-                return ScreenBins(self.eye, self.xs, self.ys, boxes, self.primary, culls,
-                                  everywhere, self.plane_z)
-            return LightBuffer(self.light, boxes, range(len(boxes)), lazy=True).parts()
-        parts = processes.in_order(['bins', 'light'], built, min(jobs, 2))
-        try:
-            self.bins = next(parts)
-            del everywhere
-            self._lazy_bounds(columns, gaps, blockers)
-            light_parts = next(parts)
-        finally:
-            parts.close()
-        # Every centre and radius plain (is_plain, a column at a time): no
-        # sphere's cone needs its own look.
-        self._coned, self._blockers = light_plain, blockers
-        self._all_plain = all(_plain_column(column) for column in columns)
-        self._shadows = [None] * len(kept)
-        self.shadow = _Made(self._shadow_of, len(kept))
-        self.light_buffer = LightBuffer.from_parts(self.light, light_parts, self.shadow)
-
-    def _lazy_bounds(self, columns, gaps, blockers):
-        """Find a lazy plan's groups (the spheres of a radius on one side of
-        the eye, over those with a screen box, with their worst size, c and
-        gaps), the plan's largest p_e and L_dir errors from them, and each
-        radius's blocker bounds (blockers: {radius: largest size}, which
-        then holds them)."""
-        # The groups, over the spheres with a screen box: their c, size and
-        # gaps a column at a time (the operations of _primary_of and
-        # decide.shell_gap, in C), then the worst of each group.
-        boxed = self.bins.boxed()
-        bx, by, bz, br = ([column[position] for position in boxed] for column in columns)
-        fx, fy, fz = ([e - v for v in values] for e, values in zip(self.eye, (bx, by, bz)))
-        cs = list(map(sub, map(add, map(add, map(mul, fx, fx), map(mul, fy, fy)),
-                               map(mul, fz, fz)), map(mul, br, br)))
-        sizes = list(map(max, map(abs, bx), map(abs, by), map(abs, bz)))
-        if gaps is None:
-            shells = [abs(radius) + 0.01 for radius in br]
-            light_gaps, view_gaps = (
-                list(map(abs, map(sub, map(hypot, map(sub, repeat(px), bx), map(sub, repeat(py), by),
-                                           map(sub, repeat(pz), bz)), shells)))
-                for px, py, pz in (self.light, self.eye))
-        else:
-            light_gaps, view_gaps = repeat(gaps[0]), repeat(gaps[1])
-        groups = {}
-        for radius, c, size, light_gap, view_gap in zip(br, cs, sizes, light_gaps, view_gaps):
-            group = groups.get((radius, c > 0.0))
-            if group is None:
-                groups[radius, c > 0.0] = [size, abs(c), light_gap, view_gap, {}, {}]
-                continue
-            if size > group[0]:
-                group[0] = size
-            if abs(c) < group[1]:
-                group[1] = abs(c)
-            if light_gap < group[2]:
-                group[2] = light_gap
-            if view_gap < group[3]:
-                group[3] = view_gap
-        del boxed, bx, by, bz, br, fx, fy, fz, cs, sizes
-        self._groups, p_e, direction = groups, 0.0, 0.0
-        for (radius, outside), (size, least_c, light_gap, view_gap, geometries, _) in (
-                groups.items()):
-            errors = decide.group_errors(self.bounds, radius, size,
-                                         least_c if outside else -least_c,
-                                         light_gap, view_gap, geometries)
-            p_e, direction = max(p_e, errors[0]), max(direction, errors[1])
-        self.bounds.own_p_e, self.bounds.own_direction = p_e, direction
-        for radius, size in blockers.items():  # one for the spheres of a radius
-            made = decide.blocker_bounds(self.bounds, radius, size)
-            blockers[radius] = (made[0], made[1:])
-
-    def _shadow_of(self, position):
-        """Return the Shadow tuple of the sphere at position among the kept
-        ones of a lazy plan, made the first time."""
-        shadow = self._shadows[position]
-        if shadow is None:
-            index = self.indices[position]
-            x, y, z, radius = self._numbers[index * FIELDS:index * FIELDS + 4]
-            shadow = self._shadows[position] = self._compile_sphere(
-                (x, y, z, radius), None, None, None,
-                self._coned and (self._all_plain or _plain(x, y, z, radius)),
-                self._shared, self._blockers[radius], None)[1]
-            self._made_index[id(shadow)] = index
-        return shadow
-
-    def _primary_of(self, position):
-        """Return the Primary tuple of the sphere at position among the kept
-        ones of a lazy plan (_compile_lazy), made the first time."""
-        primary = self._primaries[position]
-        if primary is not None:
-            return primary
-        index = self.indices[position]
-        start = index * FIELDS
-        numbers = tuple(self.scene.spheres.numbers[start:start + FIELDS])
-        x, y, z, radius = numbers[:4]
-        ex, ey, ez = self.eye
-        fx, fy, fz = ex - x, ey - y, ez - z
-        c = (fx * fx + fy * fy + fz * fz) - radius * radius
-        shared = self._shared
-        colouring = shared.get(numbers[4:]) if index not in self.source_texts else None
-        if colouring is None:
-            colouring = self._colouring(index, numbers, shared)
-        size, least_c, light_gap, view_gap, geometries, made = self._groups[radius, c > 0.0]
-        bounds = made.get(id(colouring))
-        if bounds is None:
-            bounds = decide.sphere_bounds(
-                self.bounds, radius, size, least_c if c > 0.0 else -least_c, numbers[4:],
-                self.scene.ambient, self.light_color, light_gap, view_gap, geometries)
-            if len(made) < _SHARED_MOST:
-                made[id(colouring)] = bounds
-        shadow = self._shadow_of(position)
-        primary = self._primaries[position] = self._compile_sphere(
-            numbers, (fx, fy, fz), c, bounds, False, shared, None, colouring, shadow)[0]
-        shading = primary[-1][-1]
-        self._bounds_of[id(shading)] = bounds
-        self._made_index[id(primary)] = self._made_index[id(shading)] = index
-        return primary
+        self.light_buffer = None
+        if buffered:  # (a scene of a few spheres compiles no light buffer)
+            from .light_buffer import LightBuffer
+            self.light_buffer = LightBuffer(self.light, boxes, self.shadow)
 
     def _bound(self, groups, gaps, scene):
         """Give each sphere of groups ({key: [largest size, least |c|,
@@ -491,7 +286,7 @@ class ScenePlan:
         """{id of a Primary, Shadow or Shading: the sphere's index in the
         scene}, made when first asked for (only the pixels made exactly
         ask)."""
-        if isinstance(self.primary, _Made):  # a lazy plan: kept as each is made
+        if getattr(self, '_made_index', None) is not None:  # a large plan: kept as made
             return self._made_index
         if getattr(self, '_index_of', None) is None:
             found = {}
@@ -540,7 +335,7 @@ class ScenePlan:
             starts[0], starts[1], starts[2], surface_r, surface_g, surface_b,
             diffuse, light_r * specular, light_g * specular,
             light_b * specular, 1.0 / roughness if has_highlight else None, unlit)
-        if len(shared) < _SHARED_MOST and index not in texts:
+        if len(shared) < self.SHARED_MOST and index not in texts:
             shared[key] = colouring
         return colouring
 
@@ -634,50 +429,6 @@ def with_casters(primaries, shadows):
         shading = shading[:casters_at] + (casters,) + shading[casters_at + 1:]
         made.append(tuple(start) + (tuple(within) + (shading,),))
     return made
-
-
-def within_colour_range(factors):
-    """Return True when no product of the colour factors can overflow into
-    nan (inf * 0): all of them within _COLOUR_RANGE."""
-    return max(map(abs, factors)) <= _COLOUR_RANGE
-
-
-class _Boxes:
-    """The centres and radii of a lazy plan's spheres, four columns, as a
-    sequence of (x, y, z, radius) tuples for the culling structures (made
-    as they are read: no tuple is kept a sphere)."""
-
-    __slots__ = ('columns',)
-
-    def __init__(self, *columns):
-        self.columns = columns
-
-    def __len__(self):
-        return len(self.columns[0])
-
-    def __iter__(self):
-        return zip(*self.columns)
-
-    def __getitem__(self, position):
-        return tuple(column[position] for column in self.columns)
-
-
-class _Made:
-    """A lazy plan's Primary tuples as a sequence: make(position) gives
-    the one at a position, making it the first time."""
-
-    __slots__ = ('make', 'count')
-
-    def __init__(self, make, count):
-        self.make, self.count = make, count
-
-    def __len__(self):
-        return self.count
-
-    def __getitem__(self, position):
-        if not 0 <= position < self.count:
-            raise IndexError(position)
-        return self.make(position)
 
 
 class _Pixels:

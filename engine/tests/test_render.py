@@ -1,6 +1,6 @@
 """Tests of the fast renderer (engine/render.py) and its culling
-(engine/culling.py) against the teaching path, and of numerical stability
-on stiff and extreme scenes."""
+(engine/culling.py, engine/light_buffer.py) against the teaching path,
+and of numerical stability on stiff and extreme scenes."""
 
 import ast
 import gc
@@ -15,7 +15,7 @@ import unittest.mock
 
 import cast
 import collisions
-from engine import culling, image, processes, render
+from engine import culling, image, large, light_buffer, processes, render
 from engine.scene import Scene, from_objects, load_scene, read_spheres, sphere_from_line
 from data import Color, Finish, Light, Point, Ray, Sphere, Vector
 from vector_math import normalize_vector, vector_from_to
@@ -96,8 +96,8 @@ class TestCulling(unittest.TestCase):
                     10 ** rng.uniform(-3, 0)) for _ in range(4000)]
         spheres += [(0.0, 0.0, 10.0, 0.5)] * 50 + [(0.0, -10010.0, 10.0, 10000.0)]
         light = (-100.0, 100.0, -100.0)
-        eager = culling.LightBuffer(light, spheres)
-        lazy = culling.LightBuffer(light, spheres, lazy=True)
+        eager = light_buffer.LightBuffer(light, spheres)
+        lazy = light_buffer.LightBuffer(light, spheres, lazy=True)
         self.assertEqual((lazy.origin, lazy.cell_size, lazy.side),
                          (eager.origin, eager.cell_size, eager.side))
         self.assertGreater(eager.side, 10)
@@ -137,7 +137,7 @@ class TestCulling(unittest.TestCase):
                 ((1e150,), False, True), ((2e150,), False, False)]
         for numbers, plain, boxed in rows:
             with self.subTest(numbers=numbers):
-                self.assertIs(render.is_plain(*numbers), plain)
+                self.assertIs(culling.is_plain(*numbers), plain)
                 self.assertIs(culling.within_box_range(*numbers), boxed)
 
     def test_culling_never_drops_a_sphere_that_is_hit(self):
@@ -164,7 +164,7 @@ class TestCulling(unittest.TestCase):
                             self.assertIn(index, candidates or ())
             light = (rng.uniform(-100, 100), rng.uniform(-100, 100),
                      rng.uniform(-100, 100))
-            buffer = culling.LightBuffer(light, bounds)
+            buffer = light_buffer.LightBuffer(light, bounds)
             for _ in range(300):
                 start = Point(rng.uniform(-8, 8), rng.uniform(-8, 8),
                               rng.uniform(-8, 14))
@@ -289,7 +289,7 @@ class TestRender(unittest.TestCase):
         ties = unittest.mock.patch.object(render, '_one_place', wraps=render._one_place)
         with unittest.mock.patch.object(render, '_EAGER_MOST', 64), ties as one_place:
             lazy = plan()
-            self.assertIsInstance(lazy.primary, render._Made)
+            self.assertIsInstance(lazy.primary, large.Made)
             self.assertEqual(render.image_text(lazy, 1), eager)
             made = sum(primary is not None for primary in lazy._primaries)
             self.assertLess(made, len(lines) // 2)  # few of them have a screen box
