@@ -313,6 +313,43 @@ class TestRender(unittest.TestCase):
         self.assertEqual(one, self.render(spheres, view=view, jobs=2))
         self.assertEqual(one, self.render(spheres, view=view, jobs=3))
 
+    def test_the_test_against_0_is_left_out_only_where_no_channel_falls_below_it(self):
+        # Where no colour factor, ambient light or light colour is below 0
+        # (and none may overflow), each channel of a lit point starts at its
+        # ambient term plus NUDGE and only grows: the pixel loop tests it
+        # against 256 only (ScenePlan.positive). One factor below 0 anywhere,
+        # in an eager plan or a lazy one, keeps the test; and channels that
+        # fall below 0 still give the teaching path's bytes.
+        def plan(spheres, ambient=(1.0, 1.0, 1.0), light_color=(1.5, 1.5, 1.5)):
+            return render.ScenePlan(from_objects(
+                -10.0, 10.0, -7.5, 7.5, 24, 18, Point(0.0, 0.0, -14.0), spheres,
+                Color(*ambient), Light(Point(-100.0, 100.0, -100.0), Color(*light_color))))
+        ordinary = [plain_sphere(1.0, 1.0, 0.0, 2.0, (1.0, 0.0, 1.0), (0.2, 0.4, 0.5, 0.05)),
+                    plain_sphere(8.0, -10.0, 110.0, 100.0, (0.2, 0.2, 0.6), (0.4, 0.8, 0.0, 0.05))]
+        self.assertTrue(plan(ordinary).positive)
+        below = [plain_sphere(1.0, 1.0, 0.0, 2.0, (1.0, 0.0, 1.0), (0.2, -0.4, 0.5, 0.05)),
+                 ordinary[1]]
+        for case, made in [('a diffuse of -0.4', plan(below)),
+                           ('an ambient light of -0.1', plan(ordinary, ambient=(1.0, -0.1, 1.0))),
+                           ('a light colour of -1', plan(ordinary, light_color=(1.5, -1.0, 1.5))),
+                           ('a colour of 1e200', plan([plain_sphere(
+                               1.0, 1.0, 0.0, 2.0, (1e200, 0.0, 1.0), (0.2, 0.4, 0.5, 0.05))]))]:
+            with self.subTest(case):
+                self.assertFalse(made.positive)
+        self.assertEqual(self.render(below), self.render(below, teaching=True))
+        lines = list(large_scene.sphere_lines(100, seed=5))
+        scene = Scene((-10.0, 10.0, -7.5, 7.5, 24, 18), 0.0, (0.0, 0.0, -14.0), None,
+                      (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5))
+        with unittest.mock.patch.object(render, '_EAGER_MOST', 64):
+            lazy = render.ScenePlan(scene._replace(spheres=read_spheres(lines, self.fail)))
+            self.assertIsInstance(lazy.primary, large.Made)
+            self.assertTrue(lazy.positive)
+            words = lines[50].split()
+            words[8] = '-0.4'  # its diffuse
+            lines[50] = ' '.join(words) + '\n'
+            lazy = render.ScenePlan(scene._replace(spheres=read_spheres(lines, self.fail)))
+            self.assertFalse(lazy.positive)
+
     def test_omissions_move_no_pixel(self):
         # Each scene exercises one thing the plan leaves out: a sphere no
         # primary ray reaches (behind the eye), specular 0 (no highlight
