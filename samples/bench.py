@@ -233,27 +233,29 @@ def resource_peak():
 def large_table(directory, repeat):
     """Print the large scenes as whole processes, each run taking turns
     with bunny_large.in (so that the machine's load touches both alike):
-    median seconds, the median of the ratios, peak memory."""
+    median seconds, the median of the ratios, and the peak memory of a run
+    of its own (sampling /proc every 20 ms takes a share of the cores the
+    timed runs need)."""
     program = [sys.executable, os.path.join(ROOT, 'ray_caster.py')]
     bunny = program + [os.path.join(SAMPLES, 'bunny_large.in')]
     print('| scene | spheres | seconds | its time / bunny_large\'s '
           '| peak memory, program and workers | peak memory, largest process |')
     print('|---|---|---|---|---|---|')
+    bunny_seconds = []
     for count in LARGE:
         path = os.path.join(directory, 'random%d.in' % count)
         if not os.path.exists(path):
             random_scene(path, count)
-        runs, ratios, bunny_seconds = [], [], []
+        runs, ratios = [], []
         for _ in range(repeat):
-            bunny_seconds.append(measured_run(bunny, directory)[0])
-            runs.append(measured_run(program + [path], directory))
-            ratios.append(runs[-1][0] / bunny_seconds[-1])
-        seconds = statistics.median(run[0] for run in runs)
-        together = [run[1] for run in runs if run[1] is not None]
+            bunny_seconds.append(timed_run(bunny, directory))
+            runs.append(timed_run(program + [path], directory))
+            ratios.append(runs[-1] / bunny_seconds[-1])
+        _, together, largest = measured_run(program + [path], directory)
         print('| large_scene.py %s | %s | %.2f | %.1fx | %s | %.0f MB |'
-              % (count, format(count + 1, ','), seconds, statistics.median(ratios),
-                 '%.0f MB' % max(together) if together else 'not told',
-                 max(run[2] for run in runs)))
+              % (count, format(count + 1, ','), statistics.median(runs),
+                 statistics.median(ratios),
+                 '%.0f MB' % together if together is not None else 'not told', largest))
     print('| bunny_large.in | 8,171 | %.2f | 1.0x | | |' % statistics.median(bunny_seconds))
 
 
