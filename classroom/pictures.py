@@ -9,7 +9,7 @@ explains, step by step, how the project makes a pixel of the course's.
 
 import os
 
-from engine import image
+from engine import image, ppm
 
 from . import contract
 from .reference import SETTINGS
@@ -38,7 +38,7 @@ def write_pictures(differs, reference, folder, stem):
     paths = {kind: os.path.join(folder, stem + ending) for kind, ending in KINDS.items()}
     write_png(paths['made'], differs.width, differs.height, differs.values)
     write_png(paths['difference'], differs.width, differs.height,
-              image.difference_pixels(expected, differs.values))
+              ppm.difference_pixels(expected, differs.values))
     return paths
 
 

@@ -5,7 +5,7 @@
 compare_images says the first differing pixels as they are found, then
 the size, the number of pixels that differ and the largest channel
 difference, and with -o writes a picture of where they differ (see
-image.compare). Memory stays within a block of pixels whatever the images'
+ppm.compare). Memory stays within a block of pixels whatever the images'
 size.
 """
 
@@ -15,7 +15,7 @@ import stat
 
 from commandline import shown
 
-from . import image
+from . import image, ppm
 from .messages import cannot
 from .output import SameFile, image_kind, refuse_overwriting, replacing
 
@@ -51,12 +51,12 @@ def compare_images(first, second, output, voice):
                                         shown(second), b.width, b.height))
                 return DIFFERENT if reported else UNCOMPARED
             if output is None:
-                pixels, largest = image.compare(a, b, report=report)
+                pixels, largest = ppm.compare(a, b, report=report)
             else:
                 with replacing(output) as stream:
                     picture = image.PictureWriter(stream, a.width, a.height,
                                                   image_kind(output))
-                    pixels, largest = image.compare(a, b, picture, report)
+                    pixels, largest = ppm.compare(a, b, picture, report)
                     picture.close()
     except (SameFile, image.ImageError) as error:
         voice.warn(str(error))
@@ -91,7 +91,7 @@ def open_image(path, files):
     except (OSError, ValueError) as error:  # ValueError: "embedded null byte"
         raise image.ImageError(cannot('read', path, error)) from None
     size = status.st_size if stat.S_ISREG(status.st_mode) else None
-    return image.PpmReader(stream, size, shown(path))
+    return ppm.PpmReader(stream, size, shown(path))
 
 
 class _Unreported(OSError):

@@ -1,5 +1,5 @@
-"""Tests of the image formats (engine/image.py): channel bytes, P3, PNG,
-reading PPM and comparing, on values worked by hand."""
+"""Tests of the image formats (engine/image.py, engine/ppm.py): channel
+bytes, P3, PNG, reading PPM and comparing, on values worked by hand."""
 
 import io
 import math
@@ -7,7 +7,7 @@ import random
 import unittest
 import unittest.mock
 
-from engine import image
+from engine import image, ppm
 
 from engine.tests.support import (decode_png)
 
@@ -94,7 +94,7 @@ class TestImage(unittest.TestCase):
     def test_read_ppm_any_layout(self):
         for data, width, height, pixels in self.LAYOUTS:
             with self.subTest(data=data):
-                self.assertEqual(image.read_ppm(data), (width, height, bytes(pixels)))
+                self.assertEqual(ppm.read_ppm(data), (width, height, bytes(pixels)))
 
     def test_ppm_reader_in_blocks_of_any_size(self):
         # Blocks of 1 pixel, text read 1, 2 or 5 bytes at a time: the same
@@ -102,8 +102,8 @@ class TestImage(unittest.TestCase):
         for data, width, height, pixels in self.LAYOUTS:
             for read_size in (1, 2, 5):
                 with self.subTest(data=data, read_size=read_size):
-                    with unittest.mock.patch.object(image, 'BLOCK_BYTES', read_size):
-                        reader = image.PpmReader(io.BytesIO(data), len(data))
+                    with unittest.mock.patch.object(ppm, 'BLOCK_BYTES', read_size):
+                        reader = ppm.PpmReader(io.BytesIO(data), len(data))
                         blocks = list(reader.blocks(pixels=1))
                     self.assertEqual(b''.join(blocks), bytes(pixels))
                     self.assertEqual([len(block) for block in blocks],
@@ -134,7 +134,7 @@ class TestImage(unittest.TestCase):
         for data, message in rows:
             with self.subTest(data=data[:30]):
                 with self.assertRaises(image.ImageError) as raised:
-                    image.read_ppm(data)
+                    ppm.read_ppm(data)
                 self.assertEqual(str(raised.exception), message)
 
     def test_a_huge_header_is_refused_before_any_pixel_is_read(self):
@@ -142,7 +142,7 @@ class TestImage(unittest.TestCase):
         # from the header and the file size alone.
         stream = io.BytesIO(b'P6 100000 100000 255\n')
         with self.assertRaises(image.ImageError) as raised:
-            image.PpmReader(stream, 21)
+            ppm.PpmReader(stream, 21)
         self.assertIn('needs 30,000,000,021 bytes or more', str(raised.exception))
         self.assertEqual(stream.tell(), 21)  # no more was asked for
 
@@ -157,7 +157,7 @@ class TestImage(unittest.TestCase):
                 return len(buffer)
         stream = io.BufferedReader(Endless())
         stream.read(0)
-        reader = image.PpmReader(io.BytesIO(b'P3 1 1 255 '), None)
+        reader = ppm.PpmReader(io.BytesIO(b'P3 1 1 255 '), None)
         reader.stream = stream
         with self.assertRaises(image.ImageError) as raised:
             list(reader.blocks())
@@ -165,8 +165,8 @@ class TestImage(unittest.TestCase):
                          'pixel (0, 0) is not a whole number from 0 to 255')
 
     def readers(self, first, second):
-        return (image.PpmReader(io.BytesIO(first), len(first)),
-                image.PpmReader(io.BytesIO(second), len(second)))
+        return (ppm.PpmReader(io.BytesIO(first), len(first)),
+                ppm.PpmReader(io.BytesIO(second), len(second)))
 
     def test_compare(self):
         # Each row: two images of 2 x 1 pixels, the pixels that differ and
@@ -179,7 +179,7 @@ class TestImage(unittest.TestCase):
         for first, second, expected, reported in rows:
             with self.subTest(second=second):
                 seen = []
-                self.assertEqual(image.compare(*self.readers(first, second),
+                self.assertEqual(ppm.compare(*self.readers(first, second),
                                                report=lambda *pixel: seen.append(pixel)),
                                  expected)
                 self.assertEqual(seen, reported)
@@ -190,8 +190,8 @@ class TestImage(unittest.TestCase):
         first = b'P3 100 1 255 ' + b'0 0 0 ' * 100
         second = b'P3 100 1 255 ' + b'0 0 9 ' * 100
         seen = []
-        with unittest.mock.patch.object(image, 'BLOCK_PIXELS', 7):
-            result = image.compare(*self.readers(first, second),
+        with unittest.mock.patch.object(ppm, 'BLOCK_PIXELS', 7):
+            result = ppm.compare(*self.readers(first, second),
                                    report=lambda *pixel: seen.append(pixel[:2]))
         self.assertEqual(result, (100, 9))
         self.assertEqual(seen, [(column, 0) for column in range(10)])
@@ -201,7 +201,7 @@ class TestImage(unittest.TestCase):
         # is red, 255 - difference // 2.
         out = io.BytesIO()
         picture = image.PictureWriter(out, 2, 1, 'ppm')
-        image.compare(*self.readers(b'P3 2 1 255 12 12 12 0 0 0',
+        ppm.compare(*self.readers(b'P3 2 1 255 12 12 12 0 0 0',
                                     b'P3 2 1 255 12 12 12 0 100 0'), picture=picture)
         picture.close()
         self.assertEqual(out.getvalue(), b'P3\n2 1\n255\n195\n195\n195\n205\n0\n0\n')
