@@ -76,7 +76,6 @@ def compile_plan(plan, scene, culls, light_plain, jobs):
     are their group's worst, over the spheres with a screen box (only
     those have a p_e), which also gives the plan's largest errors; a
     sphere stiff at its group's bounds stays stiff."""
-    gaps = plan._gaps(scene)
     numbers = plan._numbers = scene.spheres.numbers
     # The scene a column at a time (passes in C), a sphere at a time
     # only where a column holds something unusual. (The columns are
@@ -89,48 +88,28 @@ def compile_plan(plan, scene, culls, light_plain, jobs):
                 if radius * radius > 0.0 or not plain_sphere(x, y, z, radius)]
         columns = [array('d', [column[index] for index in kept]) for column in columns]
         xs, ys, zs, radii = columns
-    sizes = list(map(max, map(abs, xs), map(abs, ys), map(abs, zs)))
-    everywhere = None
-    if not (max(sizes, default=0.0) <= BOX_RANGE
-            and max(map(abs, radii), default=0.0) <= BOX_RANGE):
-        everywhere = [not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE)
-                      for size, radius in zip(sizes, radii)]
-    blockers = {}  # the largest size a radius
-    distinct = set(radii)
-    if len(distinct) <= 8:
-        for radius in distinct:
-            blockers[radius] = max(compress(sizes, map(radius.__eq__, radii)))
-    else:
-        for radius, size in zip(radii, sizes):
-            if size > blockers.get(radius, -1.0):
-                blockers[radius] = size
-    del sizes
-    for k in range(4, 10):  # each colour factor's column: its least and largest
-        column = memoryview(numbers)[k::FIELDS]
-        least, largest = min(column), max(column)
-        if not within_colour_range((least, largest)):
-            plan.colour_careful = True
-        if least < 0.0:
-            plan.positive = False
     boxes = Boxes(xs, ys, zs, radii)
     plan.indices = kept
     plan._primaries, plan._shared, plan._made_index, plan._bounds_of = (
         [None] * len(kept), {}, {}, {})
     plan.primary = Made(partial(primary_of, plan), len(kept))
-    # The light buffer depends on none of what follows: with more than
-    # one process, a worker builds it while this one builds the bins and
-    # the bounds (processes.in_order: a worker that fails leaves it to
-    # this one).
+    # The light buffer depends on the centres and radii alone: with more
+    # than one process, a worker builds it while this one finds the rest
+    # (_sizes) and builds the bins and the bounds (processes.in_order: a
+    # worker that fails leaves it to this one).
+    found = {}
+
     def built(part):
-        if part == 'bins':
-            return ScreenBins(plan.eye, plan.xs, plan.ys, boxes, plan.primary, culls,
-                              everywhere, plan.plane_z)
-        return LightBuffer(plan.light, boxes, range(len(boxes)), lazy=True).parts()
+        if part == 'light':
+            return LightBuffer(plan.light, boxes, range(len(boxes)), lazy=True).parts()
+        everywhere, found['blockers'] = _sizes(plan, numbers, columns)
+        return ScreenBins(plan.eye, plan.xs, plan.ys, boxes, plan.primary, culls,
+                          everywhere, plan.plane_z)
     parts = processes.in_order(['bins', 'light'], built, min(jobs, 2))
     try:
         plan.bins = next(parts)
-        del everywhere
-        _bounds(plan, columns, gaps, blockers)
+        blockers = found['blockers']
+        _bounds(plan, columns, plan._gaps(scene), blockers)
         light_parts = next(parts)
     finally:
         parts.close()
@@ -141,6 +120,39 @@ def compile_plan(plan, scene, culls, light_plain, jobs):
     plan._shadows = [None] * len(kept)
     plan.shadow = Made(partial(shadow_of, plan), len(kept))
     plan.light_buffer = LightBuffer.from_parts(plan.light, light_parts, plan.shadow)
+
+
+def _sizes(plan, numbers, columns):
+    """Return (everywhere, blockers) for a large plan's kept spheres (their
+    columns x, y, z, radius): None, or for each whether its numbers are
+    beyond what a screen box takes (culling.BOX_RANGE); {radius: the
+    largest size of a centre with it}. Find, from the scene's numbers, where
+    its colour factors may overflow (plan.colour_careful) and where one is
+    below 0 (then not plan.positive)."""
+    xs, ys, zs, radii = columns
+    sizes = list(map(max, map(abs, xs), map(abs, ys), map(abs, zs)))
+    everywhere = None
+    if not (max(sizes, default=0.0) <= BOX_RANGE
+            and max(map(abs, radii), default=0.0) <= BOX_RANGE):
+        everywhere = [not (size <= BOX_RANGE and abs(radius) <= BOX_RANGE)
+                      for size, radius in zip(sizes, radii)]
+    blockers = {}
+    distinct = set(radii)
+    if len(distinct) <= 8:
+        for radius in distinct:
+            blockers[radius] = max(compress(sizes, map(radius.__eq__, radii)))
+    else:
+        for radius, size in zip(radii, sizes):
+            if size > blockers.get(radius, -1.0):
+                blockers[radius] = size
+    for k in range(4, 10):  # each colour factor's column: its least and largest
+        column = memoryview(numbers)[k::FIELDS]
+        least, largest = min(column), max(column)
+        if not within_colour_range((least, largest)):
+            plan.colour_careful = True
+        if least < 0.0:
+            plan.positive = False
+    return everywhere, blockers
 
 
 def _bounds(plan, columns, gaps, blockers):
