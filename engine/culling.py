@@ -32,6 +32,7 @@ for a direction (U, V); m is the unit vector from the light to a centre.
 
 import bisect
 import math
+from math import inf
 
 
 # Widening of every angular bound, far beyond the rounding error of the
@@ -57,6 +58,18 @@ BOX_RANGE = 1e150
 # AWAY_LEAST_C keep q/a and c/q from rounding to zero: as computed, no hit.
 AWAY_LEAST_B = 1e-300
 AWAY_LEAST_C = 1e-150
+
+# Where the screen boxes cover the pixels more than this many deep on
+# average, the bins let the nearer spheres hide the farther (_Hiding).
+DEEP = 4
+
+# _Hiding's bounds: the share of the sizes the floats are made from taken
+# beyond their rounding, the least depth along the view (as a share of
+# those sizes) of a sphere whose inner box is taken, and the angle its
+# half-angle is narrowed by.
+HIDING_PAD = 1e-9
+HIDING_REACH = 1e4
+HIDING_ANGLE = 1e-7
 
 # Rows with at most this many spheres' spans are cut at the span edges.
 _FEW_SPANS = 8
@@ -191,14 +204,16 @@ class ScreenBins:
     negative, as the intersection test computes it, for every ray."""
 
     def __init__(self, eye, xs, ys, spheres, items=None, cull=True,
-                 everywhere=None, plane_z=0.0):
+                 everywhere=None, plane_z=0.0, deep=None):
         """Build the bins for eye (x, y, z), the pixel coordinates xs and ys
         (sequences, computed on demand if need be) on the plane z = plane_z
         and spheres, a list of (x, y, z, radius) tuples; the pixels list
         items[index] for each sphere (by default its index), looked up the
         first time a row its box reaches is asked for (items may make it
         then). cull=False puts every sphere in every pixel, and so does
-        everywhere[index] True for one sphere."""
+        everywhere[index] True for one sphere. Where the boxes cover the
+        pixels more than deep deep on average (by default DEEP), the
+        nearer spheres hide the farther (hiding)."""
         self.width, self.height = len(xs), len(ys)
         self.items = list(range(len(spheres))) if items is None else items
         ex, ey, ez = eye
@@ -220,7 +235,22 @@ class ScreenBins:
         # In the order of their first rows, for the sweep.
         boxes.sort(key=lambda box: box[3])
         self._by_first_row = boxes
+        # Where the boxes pile deep, the nearer spheres hide the farther
+        # (see _Hiding): the plan's choice, by the boxes' mean depth.
+        self._hiding = None
+        deep = DEEP if deep is None else deep
+        if depth != 0.0 and cull and len(boxes) > _FEW_SPANS and self.width and self.height:
+            covered = sum((i1 - i0 + 1) * (j1 - j0 + 1) for _, i0, i1, j0, j1 in boxes)
+            if covered > deep * self.width * self.height:
+                self._hiding = _Hiding(eye, side, columns, rows, spheres, everywhere,
+                                       xs, ys, plane_z)
         self._restart()
+
+    @property
+    def hiding(self):
+        """True when the nearer spheres' hits leave the farther spheres
+        out of the pixels they hide (the boxes pile deeper than DEEP)."""
+        return self._hiding is not None
 
     @property
     def boxes(self):
@@ -241,17 +271,22 @@ class ScreenBins:
 
     def _reaching(self, start, stop):
         """Return the boxes (index, item, i0, i1, j0, j1) that reach a row
-        from start to stop - 1, in scene order."""
+        from start to stop - 1, in scene order (with hiding, _Hiding.box's
+        boxes, nearest first)."""
         if start < self._swept_to:
             self._restart()
         by_first_row, active, items = self._by_first_row, self._active, self.items
+        hiding = self._hiding
         added = False
         while self._next < len(by_first_row) and by_first_row[self._next][3] < stop:
             index, i0, i1, j0, j1 = by_first_row[self._next]
             self._next += 1
             if j1 < start:
                 continue  # wholly above the rows asked for (another process's)
-            active.append((index, items[index], i0, i1, j0, j1))
+            if hiding is None:
+                active.append((index, items[index], i0, i1, j0, j1))
+            else:  # nearest first; its item looked up once a pixel holds it
+                active.append(hiding.box(index, i0, i1, j0, j1))
             added = True
         kept = [box for box in active if box[5] >= start]
         if added or len(kept) != len(active):
@@ -263,7 +298,8 @@ class ScreenBins:
         """Yield, for each row from start to stop, a list holding for each
         pixel of the columns first..last-1 (all by default) None or the
         items of the spheres its ray may meet, in scene order (pixels
-        may share one list: it is not to be changed)."""
+        may share one list: it is not to be changed); with hiding, those
+        of them that may be as near as the nearest hit, nearest first."""
         last = self.width if last is None else last
         whole = first == 0 and last == self.width
         reaching = []
@@ -271,6 +307,9 @@ class ScreenBins:
             if j == start or j % _BLOCK_ROWS == 0:
                 # The boxes that reach this row's block of rows.
                 reaching = self._reaching(j, min(stop, (j // _BLOCK_ROWS + 1) * _BLOCK_ROWS))
+            if self._hiding is not None:
+                yield self._hidden_row(reaching, j, first, last)
+                continue
             pixels = [None] * (last - first)
             if whole:
                 spans = [(item, i0, i1) for _, item, i0, i1, j0, j1 in reaching
@@ -296,6 +335,94 @@ class ScreenBins:
                         else:
                             pixels[i].append(item)
             yield pixels
+
+
+    def _hidden_row(self, reaching, j, first, last):
+        """Return row j's pixels (columns first..last-1) from the boxes
+        reaching it (_Hiding.box's, nearest first): each pixel's list
+        keeps a sphere only while no sphere before it is certainly met
+        nearer than the sphere's nearest point (the least far of the
+        inner boxes holding the pixel so far, its depth). A sphere hidden
+        in every pixel of its span is not looked at again this row."""
+        pixels = [None] * (last - first)
+        depths = [inf] * (last - first)
+        items = self.items
+        for near, index, i0, i1, j0, j1, far, k0, k1, kj0, kj1 in reaching:
+            if j < j0 or j > j1 or i1 < first or i0 >= last:
+                continue
+            low, high = max(i0, first) - first, min(i1, last - 1) - first + 1
+            if near >= max(depths[low:high]):
+                continue  # hidden in every pixel of this row
+            item = items[index]
+            for i in range(low, high):
+                if near < depths[i]:
+                    if pixels[i] is None:
+                        pixels[i] = [item]
+                    else:
+                        pixels[i].append(item)
+            if kj0 <= j <= kj1:  # certainly met here, no farther than far
+                for i in range(max(k0, first) - first, min(k1, last - 1) - first + 1):
+                    if far < depths[i]:
+                        depths[i] = far
+        return pixels
+
+
+class _Hiding:
+    """What lets a nearer sphere hide a farther one from the primary rays
+    (a ray's nearest hit is at least as near as any sphere it certainly
+    meets): for each sphere with a screen box, near, at most the distance
+    from the eye to any point of it, and, where its cone of directions
+    from the eye is wide enough, its inner box, the pixels whose rays
+    certainly meet it, as the exact numbers of the text have it, at a
+    distance of at most far (the distance to its centre). A sphere whose
+    near is at least a pixel's depth, the least far of the inner boxes
+    that hold the pixel, is strictly farther than that pixel's nearest
+    hit, which it cannot be, nor tie with: it is left out there.
+
+    The bounds take HIDING_PAD of the sizes the floats are made from
+    beyond their rounding; inner boxes are taken only for spheres wholly
+    in front, the sizes within HIDING_REACH of their depth along the view
+    and of the view's distance from the eye (where the rounding of the
+    rays' slopes stays far inside the margin), their half-angle narrowed
+    by HIDING_ANGLE."""
+
+    def __init__(self, eye, side, columns, rows, spheres, everywhere, xs, ys, plane_z):
+        self.eye, self.side, self.columns, self.rows = eye, side, columns, rows
+        self.spheres, self.everywhere = spheres, everywhere
+        self.scale = (sum(map(abs, eye)) + abs(plane_z)
+                      + max(abs(xs[0]), abs(xs[-1])) + max(abs(ys[0]), abs(ys[-1])))
+        # the pixels' slopes hold HIDING_REACH of their sizes' rounding
+        self.inner = self.scale <= HIDING_REACH * abs(plane_z - eye[2])
+
+    def box(self, index, i0, i1, j0, j1):
+        """Return the box (near, index, i0, i1, j0, j1, far, k0, k1, kj0,
+        kj1) of sphere index, whose screen box is i0..i1, j0..j1 and inner
+        box k0..k1, kj0..kj1 (k0 > k1 and kj0 > kj1 where it has none)."""
+        x, y, z, radius = self.spheres[index]
+        ex, ey, ez = self.eye
+        fx, fy, fz = x - ex, y - ey, z - ez
+        r = abs(radius)
+        distance = math.sqrt(fx * fx + fy * fy + fz * fz)
+        scale = self.scale + abs(x) + abs(y) + abs(z) + r + distance
+        pad = HIDING_PAD * scale
+        near = distance - r - pad
+        if not near > -math.inf or (self.everywhere is not None and self.everywhere[index]):
+            return (-math.inf, index, i0, i1, j0, j1, math.inf, 1, 0, 1, 0)
+        v = fz * self.side  # the centre's depth along the view
+        if self.inner and v > 2.0 * r and scale <= HIDING_REACH * v and distance > r + pad:
+            half = math.asin(r / distance) * (1.0 - HIDING_PAD) / math.sqrt(2.0) - HIDING_ANGLE
+            if half > 0.0:
+                # The rays' directions scaled to depth 1 along the view are
+                # points of a plane at distance 1 from the eye: two of them
+                # make an angle of at most their distance apart, so the
+                # square of half-side half about the centre's point lies
+                # within the sphere's cone, narrowed by the margins.
+                u, w = fx / v, fy / v
+                k0, k1 = self.columns.span(u - half, u + half)
+                kj0, kj1 = self.rows.span(w - half, w + half)
+                if k0 <= k1 and kj0 <= kj1:
+                    return (near, index, i0, i1, j0, j1, distance + pad, k0, k1, kj0, kj1)
+        return (near, index, i0, i1, j0, j1, math.inf, 1, 0, 1, 0)
 
 
 # Up to this many pixels along an axis, the primary rays' slopes are listed

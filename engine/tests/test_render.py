@@ -140,6 +140,50 @@ class TestCulling(unittest.TestCase):
                 self.assertIs(culling.is_plain(*numbers), plain)
                 self.assertIs(culling.within_box_range(*numbers), boxed)
 
+    def test_hiding_bounds_hold_exactly(self):
+        # Where the bins let the nearer spheres hide the farther, a
+        # sphere's near is at most the distance from the eye to any point
+        # of it, and each pixel of its inner box has a ray that meets it
+        # (from outside, in front) no farther than far: checked in
+        # fractions, from the floats as exact numbers, on seeded scenes
+        # seen from both sides of the view.
+        rng = random.Random(11)
+        rays = inner_boxes = 0
+        for _ in range(case_count(6)):
+            eye = (rng.uniform(-3, 3), rng.uniform(-3, 3), rng.choice([-14.0, -6.0, 14.0]))
+            view = (-10.0, 10.0, -7.5, 7.5, 40, 30)
+            xs = [cast.pixel_point(*view, column, 0)[0] for column in range(40)]
+            ys = [cast.pixel_point(*view, 0, row)[1] for row in range(30)]
+            spheres = [(rng.uniform(-8, 8), rng.uniform(-6, 6), rng.uniform(-6, 20),
+                        rng.uniform(0.2, 3)) for _ in range(40)]
+            bins = culling.ScreenBins(eye, xs, ys, spheres, deep=0)
+            self.assertTrue(bins.hiding)
+            ex, ey, ez = map(Fraction, eye)
+            for index, i0, i1, j0, j1 in bins.boxes:
+                near, _, _, _, _, _, far, k0, k1, kj0, kj1 = bins._hiding.box(
+                    index, i0, i1, j0, j1)
+                x, y, z, radius = map(Fraction, spheres[index])
+                fx, fy, fz = x - ex, y - ey, z - ez  # the centre from the eye
+                f_f = fx * fx + fy * fy + fz * fz
+                if near + radius > 0:  # near <= |f| - radius
+                    self.assertLessEqual((Fraction(near) + radius) ** 2, f_f)
+                inner_boxes += k0 <= k1 and kj0 <= kj1
+                for j in range(kj0, kj1 + 1):
+                    for i in range(k0, k1 + 1):
+                        dx, dy, dz = Fraction(xs[i]) - ex, Fraction(ys[j]) - ey, -ez
+                        a = dx * dx + dy * dy + dz * dz
+                        b = dx * fx + dy * fy + dz * fz  # a t**2 - 2 b t + c = 0
+                        c = f_f - radius * radius
+                        self.assertGreater(c, 0)      # from outside
+                        self.assertGreater(b, 0)      # in front: both roots > 0
+                        self.assertGreater(b * b - a * c, 0)  # met
+                        # the nearer root's distance, t sqrt(a), is at most
+                        # b / sqrt(a)
+                        self.assertLessEqual(b * b, Fraction(far) ** 2 * a)
+                        rays += 1
+        self.assertGreater(inner_boxes, 100)
+        self.assertGreater(rays, 2000)
+
     def test_culling_never_drops_a_sphere_that_is_hit(self):
         # Random spheres and rays: every sphere the intersection test hits
         # is among the candidates the screen bins and the light buffer give.
@@ -304,6 +348,47 @@ class TestRender(unittest.TestCase):
             self.assertEqual(shared.light_buffer.always, lazy.light_buffer.always)
             self.assertEqual(render.image_text(shared, 2), eager)
         self.assertGreater(one_place.call_count, 0)
+
+    def test_hiding_moves_no_pixel(self):
+        # A deep scene (samples/large_scene.py's at a fixed radius, whose
+        # boxes pile 7 deep): the plan lets the nearer spheres hide the
+        # farther, which leaves out most of what the pixels held, and gives
+        # the bytes of the plan without hiding, of two processes and of
+        # brute force, eager and lazy. The course's scenes pile less than
+        # one deep: their plans keep every sphere a box holds.
+        lines = list(large_scene.sphere_lines(800, seed=5, radius=1.2))
+        view = (-10.0, 10.0, -7.5, 7.5, 48, 36)
+
+        def plan(**options):
+            return render.ScenePlan(Scene(view, 0.0, (0.0, 0.0, -14.0), read_spheres(
+                lines, self.fail), (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)),
+                **options)
+
+        def held(made):
+            return sum(len(pixel) for pixels in made.bins.rows(0, 36)
+                       for pixel in pixels if pixel)
+        hiding = plan()
+        self.assertTrue(hiding.bins.hiding)
+        with unittest.mock.patch.object(culling, 'DEEP', math.inf):
+            kept = plan()
+        self.assertFalse(kept.bins.hiding)
+        self.assertLess(held(hiding), held(kept) / 2)
+        expected = render.image_text(kept, 1)
+        self.assertEqual(render.image_text(hiding, 1), expected)
+        self.assertEqual(render.image_text(plan(), 2), expected)
+        self.assertEqual(render.image_text(plan(cull=False), 1), expected)
+        with unittest.mock.patch.object(render, '_EAGER_MOST', 64):
+            lazy = plan()
+            self.assertIsInstance(lazy.primary, large.Made)
+            self.assertTrue(lazy.bins.hiding)
+            self.assertEqual(render.image_text(lazy, 1), expected)
+            self.assertEqual(render.image_text(plan(jobs=2), 2), expected)
+        for name in ('sphere.in', 'bunny_small.in', 'bunny_large.in', 'dragon.in'):
+            course = render.ScenePlan(Scene(
+                (-10.0, 10.0, -7.5, 7.5, 512, 384), 0.0, (0.0, 0.0, -14.0),
+                load_scene(sample(name), self.fail), (1.0, 1.0, 1.0),
+                (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)))
+            self.assertFalse(course.bins.hiding, name)
 
     def test_fast_path_same_bytes_for_any_number_of_processes(self):
         rng = random.Random(3)
