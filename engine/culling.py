@@ -302,13 +302,17 @@ class ScreenBins:
         of them that may be as near as the nearest hit, nearest first."""
         last = self.width if last is None else last
         whole = first == 0 and last == self.width
-        reaching = []
+        reaching, block, block_start = [], None, start
         for j in range(start, stop):
             if j == start or j % _BLOCK_ROWS == 0:
                 # The boxes that reach this row's block of rows.
-                reaching = self._reaching(j, min(stop, (j // _BLOCK_ROWS + 1) * _BLOCK_ROWS))
-            if self._hiding is not None:
-                yield self._hidden_row(reaching, j, first, last)
+                block_stop = min(stop, (j // _BLOCK_ROWS + 1) * _BLOCK_ROWS)
+                reaching = self._reaching(j, block_stop)
+                if self._hiding is not None:
+                    block, block_start = self._hidden_rows(reaching, j, block_stop,
+                                                           first, last), j
+            if block is not None:
+                yield block[j - block_start]
                 continue
             pixels = [None] * (last - first)
             if whole:
@@ -337,33 +341,39 @@ class ScreenBins:
             yield pixels
 
 
-    def _hidden_row(self, reaching, j, first, last):
-        """Return row j's pixels (columns first..last-1) from the boxes
-        reaching it (_Hiding.box's, nearest first): each pixel's list
-        keeps a sphere only while no sphere before it is certainly met
-        nearer than the sphere's nearest point (the least far of the
-        inner boxes holding the pixel so far, its depth). A sphere hidden
-        in every pixel of its span is not looked at again this row."""
-        pixels = [None] * (last - first)
-        depths = [inf] * (last - first)
+    def _hidden_rows(self, reaching, start, stop, first, last):
+        """Return the pixels of rows start..stop-1 (columns first..last-1)
+        from the boxes reaching them (_Hiding.box's, nearest first): each
+        pixel's list keeps a sphere only while no sphere before it is
+        certainly met nearer than the sphere's nearest point (the least
+        far of the inner boxes holding the pixel so far, its depth). A
+        sphere hidden in every pixel of a row is not looked at there, and
+        one hidden in all its rows is not looked up."""
+        pixels = [[None] * (last - first) for _ in range(start, stop)]
+        depths = [[inf] * (last - first) for _ in range(start, stop)]
         items = self.items
         for near, index, i0, i1, j0, j1, far, k0, k1, kj0, kj1 in reaching:
-            if j < j0 or j > j1 or i1 < first or i0 >= last:
+            if i1 < first or i0 >= last:
                 continue
             low, high = max(i0, first) - first, min(i1, last - 1) - first + 1
-            if near >= max(depths[low:high]):
-                continue  # hidden in every pixel of this row
-            item = items[index]
-            for i in range(low, high):
-                if near < depths[i]:
-                    if pixels[i] is None:
-                        pixels[i] = [item]
-                    else:
-                        pixels[i].append(item)
-            if kj0 <= j <= kj1:  # certainly met here, no farther than far
-                for i in range(max(k0, first) - first, min(k1, last - 1) - first + 1):
-                    if far < depths[i]:
-                        depths[i] = far
+            item = None
+            for row in range(max(j0, start) - start, min(j1, stop - 1) - start + 1):
+                depth = depths[row]
+                if near >= max(depth[low:high]):
+                    continue  # hidden in every pixel of this row
+                if item is None:
+                    item = items[index]
+                here = pixels[row]
+                for i in range(low, high):
+                    if near < depth[i]:
+                        if here[i] is None:
+                            here[i] = [item]
+                        else:
+                            here[i].append(item)
+                if kj0 <= row + start <= kj1:  # certainly met, no farther than far
+                    for i in range(max(k0, first) - first, min(k1, last - 1) - first + 1):
+                        if far < depth[i]:
+                            depth[i] = far
         return pixels
 
 
