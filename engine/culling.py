@@ -2,7 +2,9 @@
 (render.py) leave out the spheres a ray cannot hit.
 
 - ScreenBins: for the primary rays, from the eye through the view's
-  pixels, the box of pixels each sphere's silhouette may cover;
+  pixels, the box of pixels each sphere's silhouette may cover; where the
+  boxes pile deep, walked nearest first, a sphere certainly met in a pixel
+  hiding there every sphere wholly beyond its centre (_Hiding);
 - light_buffer.LightBuffer (Haines and Greenberg), beside this module:
   for shadow rays, each sphere's angular extent seen from the light, on a
   grid (a module of its own, since a scene of a few spheres needs none);
@@ -13,8 +15,9 @@
 
 Every answer is conservative: it may name a sphere the ray misses, never
 leave out one it meets as collisions.sphere_intersection_t computes it,
-rounding and all, so that the renderer that uses them gives the same bytes
-as one that tries every sphere. Every angular bound is widened by MARGIN,
+rounding and all (but one that a sphere met certainly nearer hides, which
+can be neither the nearest hit nor tie with it), so that the renderer that
+uses them gives the same bytes as one that tries every sphere. Every angular bound is widened by MARGIN,
 far beyond the rounding error of the intersection test, which keeps the
 same relative precision at any scale (it rescales lengths far from 1).
 
