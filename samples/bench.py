@@ -20,14 +20,21 @@ Prints Markdown tables:
    seconds, the times bunny_large's, and the peak memory of the program
    and its workers together (proportional set size, where the system
    tells it: a page they share counts once) and of its largest process;
-4. peak memory of a 4096x3072 render of sphere.in.
+4. the plan's choice of culling for the course scenes and generated ones,
+   among them samples/large_scene.py's dense clouds (--radius 0.1, 10,000
+   to 300,000 spheres): the boxes' mean depth, whether the nearer spheres
+   hide the farther, and, each way, the spheres a primary ray tests and
+   the seconds to build and cast, taking turns;
+5. peak memory of a 4096x3072 render of sphere.in.
 With --class, instead: grade.py on a class folder of N correct students
 (copies of this project's modules), one whole process, every core.
 Each time is the median of the repetitions. Nothing here is asserted: the
 numbers are for reading (README keeps a copy with the machine named).
 """
 
+import contextlib
 import csv
+import math
 import os
 import platform
 import shutil
@@ -42,7 +49,8 @@ SAMPLES = os.path.join(ROOT, 'samples')
 sys.path.insert(0, ROOT)
 
 import large_scene  # noqa: E402  (samples/, beside this file)
-from engine.image import P3_TEXT  # noqa: E402  (after the path is set)
+from engine import culling  # noqa: E402  (after the path is set)
+from engine.image import P3_TEXT  # noqa: E402
 from engine.processes import available_cores  # noqa: E402
 from engine.render import ScenePlan, cast_chunks  # noqa: E402
 from engine.scene import Scene, load_scene  # noqa: E402
@@ -129,18 +137,88 @@ GROWTH = (1000, 10000, 100000, 1000000)
 LARGE = (100000, 1000000)
 
 
+def default_plan(spheres, jobs=None):
+    """Return the plan of spheres at the default view, eye, ambient and
+    light, built by jobs processes (None: one a core)."""
+    return ScenePlan(Scene((-10.0, 10.0, -7.5, 7.5, 512, 384), 0.0, (0.0, 0.0, -14.0),
+                           spheres, (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)),
+                     jobs=jobs)
+
+
 def build_and_cast_seconds(spheres, jobs=None):
     """Return the seconds to build the plan of spheres at 512x384 (compile
     the spheres, screen bins, light buffer) and to cast its rays, with
     jobs processes (None: one a core), as the program builds and casts."""
     start = time.perf_counter()
-    plan = ScenePlan(Scene((-10.0, 10.0, -7.5, 7.5, 512, 384), 0.0, (0.0, 0.0, -14.0),
-                           spheres, (1.0, 1.0, 1.0), (-100.0, 100.0, -100.0, 1.5, 1.5, 1.5)),
-                     jobs=jobs)
+    plan = default_plan(spheres, jobs)
     built = time.perf_counter()
     for _ in cast_chunks(plan, P3_TEXT, jobs):
         pass
     return built - start, time.perf_counter() - built
+
+
+# The scenes of the hiding table: the course's, then samples/large_scene.py's
+# (count, radius: None for its shrinking radius).
+HIDING_SCENES = COURSE_SCENES + ((100000, None), (10000, 0.1), (100000, 0.1), (300000, 0.1))
+
+
+@contextlib.contextmanager
+def hiding_above(deep):
+    """Let the plans made in the body hide spheres where the boxes pile
+    more than deep deep (culling.DEEP: 0 always, inf never)."""
+    chosen, culling.DEEP = culling.DEEP, deep
+    try:
+        yield
+    finally:
+        culling.DEEP = chosen
+
+
+def held_per_pixel(plan):
+    """Return the mean number of spheres a pixel's list holds: the spheres
+    its primary ray tests."""
+    return sum(len(pixel) for pixels in plan.bins.rows(0, plan.height)
+               for pixel in pixels if pixel) / (plan.width * plan.height)
+
+
+def hiding_table(directory, repeat):
+    """Print, for the course scenes and generated ones, the plan's choice
+    (culling.ScreenBins: whether the nearer spheres hide the farther, by
+    the boxes' mean depth), and, for each way, the spheres a primary ray
+    tests and the seconds to build and cast (medians, in this process and
+    its workers, taking turns)."""
+    print('| scene | spheres | boxes\' mean depth | the plan hides | '
+          'spheres a primary ray tests, every sphere its box holds / hidden | '
+          'build + cast seconds, every sphere / hidden | hidden / every sphere |')
+    print('|---|---|---|---|---|---|---|')
+    for scene in HIDING_SCENES:
+        if isinstance(scene, str):
+            name, path = scene, os.path.join(SAMPLES, scene)
+        else:
+            count, radius = scene
+            name = 'large_scene.py %d%s' % (count, '' if radius is None else
+                                             ' --radius %g' % radius)
+            path = os.path.join(directory, 'random%d-%s.in' % scene)
+            if not os.path.exists(path):
+                with open(path, 'w') as made:
+                    large_scene.write_scene(made, count, radius=radius)
+        spheres = load_scene(path, print, available_cores())
+        chosen = default_plan(spheres).bins
+        boxes = chosen.boxes
+        mean_depth = sum((i1 - i0 + 1) * (j1 - j0 + 1)
+                         for _, i0, i1, j0, j1 in boxes) / PIXELS
+        held, seconds = {}, {}
+        for way, deep in (('every', math.inf), ('hidden', 0)):
+            with hiding_above(deep):
+                held[way] = held_per_pixel(default_plan(spheres))
+                seconds[way] = []
+        for _ in range(repeat):
+            for way, deep in (('every', math.inf), ('hidden', 0)):
+                with hiding_above(deep):
+                    seconds[way].append(sum(build_and_cast_seconds(spheres)))
+        every, hidden = (statistics.median(seconds[way]) for way in ('every', 'hidden'))
+        print('| {} | {:,} | {:.2f} | {} | {:.2f} / {:.2f} | {:.2f} / {:.2f} | {:.2f} |'.format(
+            name, len(spheres), mean_depth, 'yes' if chosen.hiding else 'no',
+            held['every'], held['hidden'], every, hidden, hidden / every))
 
 
 def growth_table(directory, repeat):
@@ -329,6 +407,8 @@ def main():
         growth_table(directory, repeat)
         print()
         large_table(directory, repeat)
+        print()
+        hiding_table(directory, repeat)
         if not quick:
             print()
             memory_table(directory)
