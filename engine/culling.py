@@ -64,7 +64,10 @@ AWAY_LEAST_C = 1e-150
 
 # Where the screen boxes cover the pixels more than this many deep on
 # average, the bins let the nearer spheres hide the farther (_Hiding).
-DEEP = 4
+# (Measured in instructions at 512x384: hiding costs the course's scenes,
+# 0.2 to 1.05 deep, 5 to 7% more; a cloud 2.2 deep 2% more, 4.0 deep 11%
+# less, 6.3 deep 25% less time.)
+DEEP = 3
 
 # _Hiding's bounds: the share of the sizes the floats are made from taken
 # beyond their rounding, the least depth along the view (as a share of
@@ -252,7 +255,7 @@ class ScreenBins:
     @property
     def hiding(self):
         """True when the nearer spheres' hits leave the farther spheres
-        out of the pixels they hide (the boxes pile deeper than DEEP)."""
+        out of the pixels they hide (the boxes pile deeper than deep)."""
         return self._hiding is not None
 
     @property
