@@ -18,9 +18,23 @@ from operator import add, mul, sub, truediv
 from .culling import MARGIN, slope_range
 
 # The grid has at most this many cells a side, and holds at most this many
-# entries a sphere on average.
+# entries a sphere on average; where _GRID_SIDE a side would hold more than
+# _CROWDED spheres a cell (10^6 small spheres: 3.8), up to _CROWDED_SIDE.
+# (At 10^6 spheres of samples/large_scene.py, 1024 a side takes a shadow
+# ray's spheres from 6.67 to 2.93, and the run from 8.3-11.2 s to
+# 8.5-8.8 s; at 10^5, 633 a side instead of 512 took 7% longer.)
 _GRID_SIDE = 512
+_CROWDED = 2
+_CROWDED_SIDE = 1024
 _CELLS_PER_SPHERE = 32
+
+
+def _grid_side(count):
+    """Return the side of the grid of count boxes before any coarsening:
+    about four cells a box, within _GRID_SIDE (_CROWDED_SIDE where
+    crowded)."""
+    most = _CROWDED_SIDE if count > _CROWDED * _GRID_SIDE ** 2 else _GRID_SIDE
+    return max(1, min(most, int(math.sqrt(count) * 2)))
 
 
 def _packed(*arrays):
@@ -174,7 +188,7 @@ class LightBuffer:
         if not (extent / _GRID_SIDE) < math.inf:  # more than floats hold
             self.always.extend(boxed)
             return
-        side = max(1, min(_GRID_SIDE, int(math.sqrt(len(boxed)) * 2)))
+        side = _grid_side(len(boxed))
         # Spheres crowded on one another (copies of one scene) would fill
         # many cells each: a coarser grid keeps the entries in bounds.
         while side > 1 and (sum(area for area in self._areas(side, extent, ranges))
@@ -216,7 +230,7 @@ class LightBuffer:
         if not (extent / _GRID_SIDE) < math.inf:  # more than floats hold
             self.always.extend(boxed)
             return
-        side = max(1, min(_GRID_SIDE, int(math.sqrt(len(boxed)) * 2)))
+        side = _grid_side(len(boxed))
         floor = math.floor
 
         def cells_along(lows, highs, origin, size, side):
