@@ -15,7 +15,8 @@ Prints Markdown tables:
    1/sqrt(n), so that they cover about the same share of the picture), with
    parsing the file, building the plan (the kinds of sphere, screen bins,
    light buffer) and casting the rays timed apart, in this process (and,
-   as the program does, its workers);
+   as the program does, its workers), and the spheres a primary ray tests
+   and a shadow ray tries on average (counted in one process);
 3. large scenes as whole processes, taking turns with bunny_large.in:
    seconds, the times bunny_large's, and the peak memory of the program
    and its workers together (proportional set size, where the system
@@ -221,12 +222,34 @@ def hiding_table(directory, repeat):
             held['every'], held['hidden'], every, hidden, hidden / every))
 
 
+def per_ray(spheres):
+    """Return (the spheres a primary ray tests, the spheres a shadow ray
+    tries) on average at the default view: the lengths of the lists the
+    bins and the light buffer give, counted in one process."""
+    primary = held_per_pixel(default_plan(spheres, 1))
+    plan = default_plan(spheres, 1)
+    counts = [0, 0]
+    buffer = plan.light_buffer
+    if buffer is not None:
+        ask = buffer.candidates
+
+        def counted(x, y, z):
+            groups = ask(x, y, z)
+            counts[0] += 1
+            counts[1] += len(plan.shadow) if groups is None else sum(map(len, groups))
+            return groups
+        buffer.candidates = counted
+    for _ in cast_chunks(plan, P3_TEXT, 1):
+        pass
+    return primary, counts[1] / max(1, counts[0])
+
+
 def growth_table(directory, repeat):
     """Print parse, build and cast times for generated scenes of growing
-    size."""
+    size, and the spheres a primary and a shadow ray try."""
     print('| spheres | parse seconds | build seconds | cast seconds '
-          '| cast / cast at 1,000 |')
-    print('|---|---|---|---|---|')
+          '| cast / cast at 1,000 | spheres a primary ray tests | a shadow ray tries |')
+    print('|---|---|---|---|---|---|---|')
     first = None
     for count in GROWTH:
         path = os.path.join(directory, 'random%d.in' % count)
@@ -240,8 +263,9 @@ def growth_table(directory, repeat):
         build = statistics.median(run[0] for run in runs)
         cast = statistics.median(run[1] for run in runs)
         first = first or cast
-        print('| {:,} | {:.2f} | {:.2f} | {:.2f} | {:.1f}x |'.format(
-            count, parse, build, cast, cast / first))
+        primary, shadow = per_ray(spheres)
+        print('| {:,} | {:.2f} | {:.2f} | {:.2f} | {:.1f}x | {:.2f} | {:.2f} |'.format(
+            count, parse, build, cast, cast / first, primary, shadow))
 
 
 def tree_memory(pid):
